@@ -1,0 +1,12 @@
+# Published by trainer_node on ~status once per training iteration.
+Header header
+uint32 iteration
+uint64 env_steps              # environment steps so far
+float64 alpha                 # current alpha (threshold = alpha * R_max)
+float64 threshold             # current reward threshold R-hat
+float64 lambda                # Lagrange multiplier (mean over states when state-dependent)
+float64 constraint_value      # E[Q] - R-hat on this iteration's data (>= 0: constraint holds)
+float64 episode_return        # mean undiscounted return of episodes finished this iteration
+float64 bc_loss               # behaviour-cloning loss (NLL of demonstrated actions)
+float64 smoothness            # mean |delta action| per step (vehicle: steering)
+float64 steps_per_second      # env steps per wall-clock second, this iteration
