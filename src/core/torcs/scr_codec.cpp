@@ -1,0 +1,573 @@
+#include "rcbc/torcs/scr_codec.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace rcbc::torcs {
+namespace {
+
+bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\0'; }
+
+// Drops trailing whitespace and NUL bytes (the stock server sends strlen+1 bytes).
+std::string_view trimTrailing(std::string_view s) {
+  while (!s.empty() && isSpace(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+ScrParseStatus failure(std::string message, std::size_t offset) {
+  ScrParseStatus st;
+  st.ok = false;
+  st.message = std::move(message) + " (at byte " + std::to_string(offset) + ")";
+  st.offset = offset;
+  return st;
+}
+
+std::string quoted(std::string_view s) {
+  constexpr std::size_t kMax = 40;  // keep messages readable on garbage input
+  std::string out = "'";
+  for (char c : s.substr(0, kMax)) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  if (s.size() > kMax) out += "...";
+  return out + "'";
+}
+
+// Whitespace-separated tokens of one group body (between the name and ')').
+class Tokens {
+ public:
+  Tokens(std::string_view body, std::size_t base) : body_(body), base_(base) {}
+  bool next(std::string_view& token, std::size_t& offset) {
+    while (pos_ < body_.size() && isSpace(body_[pos_])) ++pos_;
+    if (pos_ >= body_.size()) return false;
+    std::size_t start = pos_;
+    while (pos_ < body_.size() && !isSpace(body_[pos_])) ++pos_;
+    token = body_.substr(start, pos_ - start);
+    offset = base_ + start;
+    return true;
+  }
+
+ private:
+  std::string_view body_;
+  std::size_t base_;
+  std::size_t pos_ = 0;
+};
+
+// Strict decimal number: the whole token, finite. A leading '+' is accepted.
+bool parseDouble(std::string_view tok, double& value) {
+  if (tok.size() > 1 && tok[0] == '+' && tok[1] != '-' && tok[1] != '+') tok.remove_prefix(1);
+  const char* end = tok.data() + tok.size();
+  auto [ptr, ec] = std::from_chars(tok.data(), end, value, std::chars_format::general);
+  return ec == std::errc() && ptr == end && std::isfinite(value);
+}
+
+bool parseUnsigned(std::string_view tok, std::uint64_t& value) {
+  const char* end = tok.data() + tok.size();
+  auto [ptr, ec] = std::from_chars(tok.data(), end, value, 10);
+  return ec == std::errc() && ptr == end;
+}
+
+// Integral value written as an integer or as a float with a zero fraction ("1" or "1.0").
+bool parseIntegral(std::string_view tok, int& value) {
+  double d = 0.0;
+  if (!parseDouble(tok, d) || d != std::floor(d) || d < std::numeric_limits<int>::min() ||
+      d > std::numeric_limits<int>::max())
+    return false;
+  value = static_cast<int>(d);
+  return true;
+}
+
+// Walks "(name v v v)(name v)..." calling on_group(name, name_offset, tokens) for each group;
+// on_group returns a failed status to stop.
+template <typename OnGroup>
+ScrParseStatus scanGroups(std::string_view text, OnGroup&& on_group, std::size_t start = 0) {
+  text = trimTrailing(text);
+  std::size_t i = start;
+  bool any = false;
+  while (true) {
+    while (i < text.size() && isSpace(text[i])) ++i;
+    if (i >= text.size()) break;
+    if (text[i] == ')') return failure("unbalanced parentheses: ')' outside a group", i);
+    if (text[i] != '(')
+      return failure("unexpected text " + quoted(text.substr(i, 16)) + " outside a group", i);
+    const std::size_t open = i++;
+    std::size_t close = i;
+    while (close < text.size() && text[close] != ')' && text[close] != '(') ++close;
+    if (close >= text.size())
+      return failure("unbalanced parentheses: group opened here is never closed", open);
+    if (text[close] == '(')
+      return failure("unbalanced parentheses: '(' inside a group opened at byte " + std::to_string(open),
+                     close);
+    std::size_t name_start = i;
+    while (name_start < close && isSpace(text[name_start])) ++name_start;
+    std::size_t name_end = name_start;
+    while (name_end < close && !isSpace(text[name_end])) ++name_end;
+    if (name_end == name_start) return failure("group without a name", open);
+    std::string_view name = text.substr(name_start, name_end - name_start);
+    Tokens tokens(text.substr(name_end, close - name_end), name_end);
+    ScrParseStatus st = on_group(name, name_start, tokens);
+    if (!st) return st;
+    any = true;
+    i = close + 1;
+  }
+  if (!any) return failure("no group found (empty message)", 0);
+  return {};
+}
+
+// Reads exactly `count` numbers of a known group into out[0..count).
+ScrParseStatus readNumbers(std::string_view name, std::size_t name_offset, Tokens& tokens, double* out,
+                           int count) {
+  std::string_view tok;
+  std::size_t off = name_offset;
+  int n = 0;
+  while (tokens.next(tok, off)) {
+    if (n == count)
+      return failure("group '" + std::string(name) + "' has more than " + std::to_string(count) + " value(s)",
+                     off);
+    if (!parseDouble(tok, out[n]))
+      return failure("group '" + std::string(name) + "' value " + std::to_string(n + 1) + " " + quoted(tok) +
+                         " is not a finite number",
+                     off);
+    ++n;
+  }
+  if (n != count)
+    return failure("group '" + std::string(name) + "' has " + std::to_string(n) + " value(s), expected " +
+                       std::to_string(count),
+                   name_offset);
+  return {};
+}
+
+ScrParseStatus readIntegral(std::string_view name, std::size_t name_offset, Tokens& tokens, int& out) {
+  std::string_view tok;
+  std::size_t off = name_offset;
+  if (!tokens.next(tok, off))
+    return failure("group '" + std::string(name) + "' has 0 values, expected 1", name_offset);
+  if (!parseIntegral(tok, out))
+    return failure("group '" + std::string(name) + "' value " + quoted(tok) + " is not an integer", off);
+  std::string_view extra;
+  if (tokens.next(extra, off))
+    return failure("group '" + std::string(name) + "' has more than 1 value(s)", off);
+  return {};
+}
+
+enum Group : int {
+  kAngle,
+  kCurLapTime,
+  kDamage,
+  kDistFromStart,
+  kDistRaced,
+  kFocus,
+  kFuel,
+  kGear,
+  kLastLapTime,
+  kOpponents,
+  kRacePos,
+  kRpm,
+  kSpeedX,
+  kSpeedY,
+  kSpeedZ,
+  kTrack,
+  kTrackPos,
+  kWheelSpinVel,
+  kZ,
+  kNumMandatory,  // groups above are mandatory; below are our optional extras
+  kTick = kNumMandatory,
+  kPose,
+  kNumGroups
+};
+
+constexpr std::string_view kGroupNames[kNumGroups] = {
+    "angle",  "curLapTime",  "damage",    "distFromStart", "distRaced", "focus",  "fuel",
+    "gear",   "lastLapTime", "opponents", "racePos",       "rpm",       "speedX", "speedY",
+    "speedZ", "track",       "trackPos",  "wheelSpinVel",  "z",         "tick",   "pose"};
+
+int findGroup(std::string_view name) {
+  for (int g = 0; g < kNumGroups; ++g)
+    if (kGroupNames[g] == name) return g;
+  return -1;
+}
+
+void appendNumber(std::string& out, double v) {
+  char buf[64];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+  (void)ec;  // 64 bytes always hold a shortest double
+  out.append(buf, ptr);
+}
+
+void appendInt(std::string& out, long long v) {
+  char buf[32];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+  (void)ec;
+  out.append(buf, ptr);
+}
+
+void appendGroup(std::string& out, const char* name, const double* values, int count, double scale = 1.0) {
+  out += '(';
+  out += name;
+  for (int k = 0; k < count; ++k) {
+    out += ' ';
+    appendNumber(out, values[k] * scale);
+  }
+  out += ')';
+}
+
+void appendGroup(std::string& out, const char* name, double value, double scale = 1.0) {
+  appendGroup(out, name, &value, 1, scale);
+}
+
+void appendIntGroup(std::string& out, const char* name, long long value) {
+  out += '(';
+  out += name;
+  out += ' ';
+  appendInt(out, value);
+  out += ')';
+}
+
+void checkRange(const char* field, double v, double lo, double hi) {
+  if (!std::isfinite(v) || v < lo || v > hi)
+    throw std::invalid_argument("SCR action: " + std::string(field) + " = " + std::to_string(v) +
+                                " is not a finite value in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "]; clamp it before formatting");
+}
+
+}  // namespace
+
+ScrParseStatus parseState(std::string_view text, ScrState& s) {
+  s.has_tick = false;
+  s.has_pose = false;
+  s.unknown_groups.clear();
+  bool seen[kNumGroups] = {};
+  double buf[kScrOpponentSensors];
+
+  ScrParseStatus st = scanGroups(text, [&](std::string_view name, std::size_t off, Tokens& tokens) {
+    const int g = findGroup(name);
+    if (g < 0) {
+      auto& group = s.unknown_groups.emplace_back(std::string(name), std::vector<std::string>{});
+      std::string_view tok;
+      std::size_t tok_off = 0;
+      while (tokens.next(tok, tok_off)) group.second.emplace_back(tok);
+      return ScrParseStatus{};
+    }
+    if (seen[g]) return failure("duplicate group '" + std::string(name) + "'", off);
+    seen[g] = true;
+    ScrParseStatus r;
+    auto one = [&](double& dst, double scale = 1.0) {
+      r = readNumbers(name, off, tokens, buf, 1);
+      if (r) dst = buf[0] * scale;
+    };
+    switch (g) {
+      case kAngle:
+        one(s.angle_rad);
+        break;
+      case kCurLapTime:
+        one(s.current_lap_time_s);
+        break;
+      case kDamage:
+        one(s.damage);
+        break;
+      case kDistFromStart:
+        one(s.distance_from_start_m);
+        break;
+      case kDistRaced:
+        one(s.distance_raced_m);
+        break;
+      case kFocus:
+        r = readNumbers(name, off, tokens, s.focus_m.data(), kScrFocusSensors);
+        break;
+      case kFuel:
+        one(s.fuel_l);
+        break;
+      case kGear:
+        r = readIntegral(name, off, tokens, s.gear);
+        break;
+      case kLastLapTime:
+        one(s.last_lap_time_s);
+        break;
+      case kOpponents:
+        r = readNumbers(name, off, tokens, s.opponents_m.data(), kScrOpponentSensors);
+        break;
+      case kRacePos:
+        r = readIntegral(name, off, tokens, s.race_position);
+        break;
+      case kRpm:
+        one(s.engine_rpm);
+        break;
+      case kSpeedX:
+        one(s.speed_x_mps, kKmhToMps);
+        break;
+      case kSpeedY:
+        one(s.speed_y_mps, kKmhToMps);
+        break;
+      case kSpeedZ:
+        one(s.speed_z_mps, kKmhToMps);
+        break;
+      case kTrack:
+        r = readNumbers(name, off, tokens, s.track_edges_m.data(), kScrTrackSensors);
+        break;
+      case kTrackPos:
+        one(s.track_position);
+        break;
+      case kWheelSpinVel:
+        r = readNumbers(name, off, tokens, s.wheel_spin_rad_s.data(), kScrWheels);
+        break;
+      case kZ:
+        one(s.z_m);
+        break;
+      case kTick: {
+        std::string_view tok;
+        std::size_t tok_off = off;
+        if (!tokens.next(tok, tok_off)) return failure("group 'tick' has 0 values, expected 1", off);
+        if (!parseUnsigned(tok, s.tick))
+          return failure("group 'tick' value " + quoted(tok) + " is not a non-negative integer", tok_off);
+        if (tokens.next(tok, tok_off)) return failure("group 'tick' has more than 1 value(s)", tok_off);
+        s.has_tick = true;
+        break;
+      }
+      case kPose:
+        r = readNumbers(name, off, tokens, buf, 3);
+        if (r) {
+          s.pose_x_m = buf[0];
+          s.pose_y_m = buf[1];
+          s.pose_yaw_rad = buf[2];
+          s.has_pose = true;
+        }
+        break;
+      default:
+        break;
+    }
+    return r;
+  });
+  if (!st) return st;
+  for (int g = 0; g < kNumMandatory; ++g)
+    if (!seen[g])
+      return failure("mandatory group '" + std::string(kGroupNames[g]) + "' is missing", text.size());
+  return {};
+}
+
+ScrState parseStateOrThrow(std::string_view text) {
+  ScrState s;
+  ScrParseStatus st = parseState(text, s);
+  if (!st) throw ScrParseError("SCR state: " + st.message);
+  return s;
+}
+
+void formatState(const ScrState& s, std::string& out) {
+  out.clear();
+  constexpr double kMpsToKmh = 3.6;
+  appendGroup(out, "angle", s.angle_rad);
+  appendGroup(out, "curLapTime", s.current_lap_time_s);
+  appendGroup(out, "damage", s.damage);
+  appendGroup(out, "distFromStart", s.distance_from_start_m);
+  appendGroup(out, "distRaced", s.distance_raced_m);
+  appendGroup(out, "focus", s.focus_m.data(), kScrFocusSensors);
+  appendGroup(out, "fuel", s.fuel_l);
+  appendIntGroup(out, "gear", s.gear);
+  appendGroup(out, "lastLapTime", s.last_lap_time_s);
+  appendGroup(out, "opponents", s.opponents_m.data(), kScrOpponentSensors);
+  appendIntGroup(out, "racePos", s.race_position);
+  appendGroup(out, "rpm", s.engine_rpm);
+  appendGroup(out, "speedX", s.speed_x_mps, kMpsToKmh);
+  appendGroup(out, "speedY", s.speed_y_mps, kMpsToKmh);
+  appendGroup(out, "speedZ", s.speed_z_mps, kMpsToKmh);
+  appendGroup(out, "track", s.track_edges_m.data(), kScrTrackSensors);
+  appendGroup(out, "trackPos", s.track_position);
+  appendGroup(out, "wheelSpinVel", s.wheel_spin_rad_s.data(), kScrWheels);
+  appendGroup(out, "z", s.z_m);
+  if (s.has_tick) {
+    out += "(tick ";
+    char buf[32];
+    auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), s.tick);
+    (void)ec;
+    out.append(buf, ptr);
+    out += ')';
+  }
+  if (s.has_pose) {
+    const double pose[3] = {s.pose_x_m, s.pose_y_m, s.pose_yaw_rad};
+    appendGroup(out, "pose", pose, 3);
+  }
+  for (const auto& [name, values] : s.unknown_groups) {
+    out += '(';
+    out += name;
+    for (const auto& v : values) {
+      out += ' ';
+      out += v;
+    }
+    out += ')';
+  }
+}
+
+std::string formatState(const ScrState& state) {
+  std::string out;
+  formatState(state, out);
+  return out;
+}
+
+void formatAction(const ScrAction& a, std::string& out) {
+  checkRange("steering", a.steering, -1.0, 1.0);
+  checkRange("throttle", a.throttle, 0.0, 1.0);
+  checkRange("brake", a.brake, 0.0, 1.0);
+  checkRange("clutch", a.clutch, 0.0, 1.0);
+  checkRange("gear", a.gear, -1, 6);
+  checkRange("focus", a.focus_deg, -90.0, 90.0);
+  if (a.meta != 0 && a.meta != 1)
+    throw std::invalid_argument("SCR action: meta = " + std::to_string(a.meta) + " must be 0 or 1");
+  out.clear();
+  appendGroup(out, "accel", a.throttle);
+  appendGroup(out, "brake", a.brake);
+  appendGroup(out, "clutch", a.clutch);
+  appendIntGroup(out, "gear", a.gear);
+  appendGroup(out, "steer", a.steering);
+  appendGroup(out, "focus", a.focus_deg);
+  appendIntGroup(out, "meta", a.meta);
+}
+
+std::string formatAction(const ScrAction& action) {
+  std::string out;
+  formatAction(action, out);
+  return out;
+}
+
+ScrParseStatus parseAction(std::string_view text, ScrAction& a) {
+  a = ScrAction{};
+  std::string seen;  // names already read, separated by spaces (at most 7 short names)
+  return scanGroups(text, [&](std::string_view name, std::size_t off, Tokens& tokens) {
+    struct Key {
+      std::string_view name;
+      double lo, hi;
+    };
+    static constexpr Key kKeys[] = {{"accel", 0, 1},  {"brake", 0, 1},    {"clutch", 0, 1}, {"gear", -1, 6},
+                                    {"steer", -1, 1}, {"focus", -90, 90}, {"meta", 0, 1}};
+    int k = 0;
+    while (k < 7 && kKeys[k].name != name) ++k;
+    if (k == 7) return failure("unknown action key '" + std::string(name) + "'", off);
+    const std::string tag = " " + std::string(name) + " ";
+    if (seen.find(tag) != std::string::npos)
+      return failure("duplicate action key '" + std::string(name) + "'", off);
+    seen += tag;
+    double v[kScrFocusSensors];
+    ScrParseStatus r;
+    if (name == "focus") {
+      // snakeoil sends all five focus directions; the server uses the first.
+      std::string_view tok;
+      std::size_t tok_off = off;
+      int n = 0;
+      while (tokens.next(tok, tok_off)) {
+        if (n == kScrFocusSensors) return failure("action key 'focus' has more than 5 values", tok_off);
+        if (!parseDouble(tok, v[n]))
+          return failure("action 'focus' value " + quoted(tok) + " is not a finite number", tok_off);
+        ++n;
+      }
+      if (n == 0) return failure("action key 'focus' has no value", off);
+    } else {
+      r = readNumbers(name, off, tokens, v, 1);
+      if (!r) return r;
+    }
+    if (v[0] < kKeys[k].lo || v[0] > kKeys[k].hi)
+      return failure("action '" + std::string(name) + "' value " + std::to_string(v[0]) + " is outside [" +
+                         std::to_string(kKeys[k].lo) + ", " + std::to_string(kKeys[k].hi) + "]",
+                     off);
+    const bool integral = name == "gear" || name == "meta";
+    if (integral && v[0] != std::floor(v[0]))
+      return failure(
+          "action '" + std::string(name) + "' value " + std::to_string(v[0]) + " is not an integer", off);
+    switch (k) {
+      case 0:
+        a.throttle = v[0];
+        break;
+      case 1:
+        a.brake = v[0];
+        break;
+      case 2:
+        a.clutch = v[0];
+        break;
+      case 3:
+        a.gear = static_cast<int>(v[0]);
+        break;
+      case 4:
+        a.steering = v[0];
+        break;
+      case 5:
+        a.focus_deg = v[0];
+        break;
+      case 6:
+        a.meta = static_cast<int>(v[0]);
+        break;
+    }
+    return ScrParseStatus{};
+  });
+}
+
+std::array<double, kScrTrackSensors> defaultTrackSensorAngles() {
+  std::array<double, kScrTrackSensors> a{};
+  for (int i = 0; i < kScrTrackSensors; ++i) a[i] = -90.0 + 10.0 * i;
+  return a;
+}
+
+std::string formatInit(const std::array<double, kScrTrackSensors>& angles_deg, std::string_view client_id) {
+  if (client_id.empty() || client_id.find_first_of("() \t\r\n") != std::string_view::npos)
+    throw std::invalid_argument("SCR init: client id " + quoted(client_id) +
+                                " must be non-empty without spaces or parentheses");
+  std::string out(client_id);
+  out += "(init";
+  for (int i = 0; i < kScrTrackSensors; ++i) {
+    if (!std::isfinite(angles_deg[i]) || std::fabs(angles_deg[i]) > 180.0)
+      throw std::invalid_argument("SCR init: range-finder angle " + std::to_string(i) + " = " +
+                                  std::to_string(angles_deg[i]) +
+                                  " is not a finite value in [-180, 180] degrees");
+    out += ' ';
+    appendNumber(out, angles_deg[i]);
+  }
+  out += ')';
+  return out;
+}
+
+ScrParseStatus parseInit(std::string_view text, std::string& client_id,
+                         std::array<double, kScrTrackSensors>& angles_deg) {
+  const std::size_t open = text.find('(');
+  if (open == std::string_view::npos || open == 0)
+    return failure("init message must look like '<id>(init a1 ... a19)'", 0);
+  client_id.assign(text.substr(0, open));
+  if (client_id.find_first_of(") \t\r\n") != std::string::npos)
+    return failure("init client id " + quoted(client_id) + " contains spaces or parentheses", 0);
+  bool got = false;
+  return scanGroups(
+      text,
+      [&](std::string_view name, std::size_t off, Tokens& tokens) {
+        if (name != "init" || got) return failure("expected a single 'init' group", off);
+        got = true;
+        ScrParseStatus r = readNumbers(name, off, tokens, angles_deg.data(), kScrTrackSensors);
+        for (int i = 0; r && i < kScrTrackSensors; ++i)
+          if (std::fabs(angles_deg[i]) > 180.0)
+            return failure("init angle " + std::to_string(i + 1) + " is outside [-180, 180] degrees", off);
+        return r;
+      },
+      open);
+}
+
+ScrMessageKind classifyMessage(std::string_view text) {
+  text = trimTrailing(text);
+  if (text == "***identified***") return ScrMessageKind::Identified;
+  if (text == "***restart***") return ScrMessageKind::Restart;
+  if (text == "***shutdown***") return ScrMessageKind::Shutdown;
+  std::size_t i = 0;
+  while (i < text.size() && isSpace(text[i])) ++i;
+  if (i < text.size() && text[i] == '(') return ScrMessageKind::State;
+  return ScrMessageKind::Unknown;
+}
+
+const char* toString(ScrMessageKind kind) {
+  switch (kind) {
+    case ScrMessageKind::Identified:
+      return "identified";
+    case ScrMessageKind::Restart:
+      return "restart";
+    case ScrMessageKind::Shutdown:
+      return "shutdown";
+    case ScrMessageKind::State:
+      return "state";
+    case ScrMessageKind::Unknown:
+      return "unknown";
+  }
+  return "unknown";
+}
+
+}  // namespace rcbc::torcs
