@@ -1,0 +1,184 @@
+#pragma once
+// The policy and critic of every algorithm here: an actor MLP (Gaussian mean with a
+// state-independent log-std for Box actions, categorical logits for Discrete ones) and a
+// value MLP, both over ONE flat parameter vector [actor | log_std (Box only) | critic], fed by
+// a running observation normaliser. Optionally alpha-conditioned: alpha is appended to the
+// normalised observation, so one network can cover several reward thresholds and set_alpha
+// changes the behaviour at the next step.
+//
+// Box actions: the sampled action is stored unclipped (its log-prob is what PPO needs); the
+// env receives it clipped to [low, high] (as SB3 does). The deterministic action is the mean,
+// clipped. Discrete actions: the env receives the index as a double.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "rcbc/common/random.h"
+#include "rcbc/envs/env.h"
+#include "rcbc/nn/checkpoint.h"
+#include "rcbc/nn/distributions.h"
+#include "rcbc/nn/mlp.h"
+#include "rcbc/nn/running_normalizer.h"
+
+namespace rcbc::rl {
+
+struct ActorCriticConfig {
+  std::vector<int> hidden_sizes{64, 64};
+  nn::Activation activation = nn::Activation::Tanh;
+  double initial_log_std = 0.0;
+  bool normalize_observations = true;
+  double observation_clip = 10.0;
+  bool alpha_conditioned = false;  // append alpha to the network input
+};
+
+// One PPO minibatch, gathered into contiguous columns (the trainer reuses the buffers).
+template <typename Scalar>
+struct PpoBatch {
+  nn::Matrix<Scalar> inputs;   // input x B
+  nn::Matrix<Scalar> actions;  // action x B (raw samples / indices)
+  nn::RowVector<Scalar> old_log_probs;
+  nn::RowVector<Scalar> advantages;     // already normalised if wanted
+  nn::RowVector<Scalar> returns;        // critic targets
+  nn::RowVector<Scalar> actor_weights;  // per-sample weight of the surrogate term; empty = 1
+  int size() const { return static_cast<int>(inputs.cols()); }
+};
+
+// One behaviour-cloning minibatch of demonstrated pairs.
+template <typename Scalar>
+struct BcBatch {
+  nn::Matrix<Scalar> inputs;      // input x B (normalised with the current statistics)
+  nn::Matrix<Scalar> actions;     // demonstrated env actions (indices for Discrete)
+  nn::RowVector<Scalar> weights;  // per-sample weight of the NLL term; empty = 1
+  int size() const { return static_cast<int>(inputs.cols()); }
+};
+
+struct LossCoefficients {
+  double clip_range = 0.2;
+  double value_coef = 0.5;
+  double entropy_coef = 0.0;
+};
+
+// Unweighted means, for logging (the gradient uses the weights).
+struct LossReport {
+  double total = 0.0;        // the loss whose gradient was returned
+  double policy_loss = 0.0;  // mean clipped surrogate loss -min(r A, clip(r) A)
+  double value_loss = 0.0;   // mean (V - return)^2
+  double entropy = 0.0;
+  double bc_nll = 0.0;     // mean -log pi(a_demo | s_demo)
+  double approx_kl = 0.0;  // mean (r - 1) - log r
+  double clip_fraction = 0.0;
+};
+
+template <typename Scalar>
+class ActorCritic {
+ public:
+  using Mat = nn::Matrix<Scalar>;
+  using Vec = nn::Vector<Scalar>;
+  using Row = nn::RowVector<Scalar>;
+
+  ActorCritic() = default;
+  // Throws std::invalid_argument for an empty/Discrete observation space or an empty action space.
+  ActorCritic(const envs::Space& observation_space, const envs::Space& action_space,
+              const ActorCriticConfig& config, Rng& rng);
+
+  const envs::Space& observationSpace() const { return observation_space_; }
+  const envs::Space& actionSpace() const { return action_space_; }
+  const ActorCriticConfig& config() const { return config_; }
+  bool discrete() const { return action_space_.kind == envs::Space::Kind::Discrete; }
+  int observationSize() const { return observation_space_.size; }
+  int inputSize() const { return observation_space_.size + (config_.alpha_conditioned ? 1 : 0); }
+  // Rows of a stored action: action dimension (Box) or 1 (Discrete index).
+  int actionSize() const { return action_space_.vectorSize(); }
+
+  int numParameters() const { return static_cast<int>(parameters_.size()); }
+  Vec& parameters() { return parameters_; }
+  const Vec& parameters() const { return parameters_; }
+  const nn::Mlp<Scalar>& actor() const { return actor_; }
+  const nn::Mlp<Scalar>& critic() const { return critic_; }
+  int logStdOffset() const { return actor_.numParameters(); }
+  int criticOffset() const { return critic_offset_; }
+  Eigen::Map<const Vec> logStd() const;  // empty for Discrete
+
+  nn::RunningNormalizer& normalizer() { return normalizer_; }
+  const nn::RunningNormalizer& normalizer() const { return normalizer_; }
+
+  // Alpha fed to an alpha-conditioned network (ignored otherwise).
+  double alpha() const { return alpha_; }
+  void setAlpha(double alpha) { alpha_ = alpha; }
+
+  // Network inputs from raw observations (observationSize() x B): normalised (+ alpha row).
+  void makeInputs(const Eigen::Ref<const Eigen::MatrixXd>& observations, Mat& inputs) const;
+  void makeInputs(const Eigen::Ref<const Eigen::MatrixXd>& observations, double alpha, Mat& inputs) const;
+
+  // One step from one input column: env action (clipped Box action or index), raw action as
+  // stored for PPO, its log-prob and V(s). deterministic: the mode (mean / argmax).
+  void act(const Eigen::Ref<const Mat>& input, Rng& rng, bool deterministic, Eigen::VectorXd& env_action,
+           Eigen::Ref<Vec> raw_action, double& log_prob, double& value) const;
+  // Deployment: raw observation -> deterministic env action (uses the current alpha).
+  Eigen::VectorXd actDeterministic(const Eigen::VectorXd& observation) const;
+  // Values of a batch of inputs.
+  void values(const Eigen::Ref<const Mat>& inputs, Row& out) const;
+  double value(const Eigen::Ref<const Mat>& input) const;  // one column
+  // Log-probs of given actions (raw/indices) for a batch of inputs.
+  void logProbs(const Eigen::Ref<const Mat>& inputs, const Eigen::Ref<const Mat>& actions, Row& out) const;
+
+  // Loss on one minibatch and its gradient (grad is overwritten, numParameters() values):
+  //   total = mean_i w_i * -min(r_i A_i, clip(r_i, 1 +- eps) A_i)      (ppo, w = actor_weights)
+  //         + value_coef * mean_i (V_i - R_i)^2                           (ppo)
+  //         - entropy_coef * mean entropy                                 (ppo)
+  //         + mean_j v_j * -log pi(a_j | s_j)                             (bc, v = weights)
+  // Either batch may be null (pure PPO, pure BC); with ppo == null no critic term is formed.
+  LossReport lossAndGradient(const PpoBatch<Scalar>* ppo, const BcBatch<Scalar>* bc,
+                             const LossCoefficients& coefficients, Vec& grad) const;
+
+  // Tensors "<prefix>parameters", normaliser "<prefix>normalizer/..."; metadata: observation
+  // and action spec, hidden sizes, activation, alpha-conditioned flag.
+  void save(nn::Checkpoint& checkpoint, const std::string& prefix = "policy/") const;
+  // Rebuilds the network from the checkpoint's metadata; std::runtime_error naming the file
+  // on any mismatch.
+  static ActorCritic load(const nn::Checkpoint& checkpoint, const std::string& prefix = "policy/");
+
+  // Same network with the other Scalar (e.g. float -> double for gradient checks).
+  template <typename Other>
+  ActorCritic<Other> cast() const;
+
+ private:
+  template <typename>
+  friend class ActorCritic;
+  envs::Space observation_space_;
+  envs::Space action_space_;
+  ActorCriticConfig config_;
+  nn::Mlp<Scalar> actor_;
+  nn::Mlp<Scalar> critic_;
+  int critic_offset_ = 0;
+  Vec parameters_;
+  nn::RunningNormalizer normalizer_;
+  double alpha_ = 1.0;
+  // Scratch for the single-step and batch paths (mutable: const methods reuse the buffers).
+  mutable nn::MlpCache<Scalar> actor_cache_, critic_cache_, bc_cache_;
+  mutable Mat scratch_input_, d_out_, d_bc_out_;
+  mutable Row row_a_, row_b_, row_c_, row_d_;
+};
+
+template <typename Scalar>
+template <typename Other>
+ActorCritic<Other> ActorCritic<Scalar>::cast() const {
+  ActorCritic<Other> out;
+  out.observation_space_ = observation_space_;
+  out.action_space_ = action_space_;
+  out.config_ = config_;
+  out.actor_ = nn::Mlp<Other>(actor_.sizes(), actor_.hiddenActivation(), actor_.outputActivation());
+  out.critic_ = nn::Mlp<Other>(critic_.sizes(), critic_.hiddenActivation(), critic_.outputActivation());
+  out.critic_offset_ = critic_offset_;
+  out.parameters_ = parameters_.template cast<Other>();
+  out.normalizer_ = normalizer_;
+  out.alpha_ = alpha_;
+  return out;
+}
+
+extern template class ActorCritic<float>;
+extern template class ActorCritic<double>;
+
+using Policy = ActorCritic<float>;
+
+}  // namespace rcbc::rl

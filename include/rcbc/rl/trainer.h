@@ -1,0 +1,222 @@
+#pragma once
+// One trainer for PPO and everything built on it: PPO+RS, PPO+GAIL, RCBC (paper Eq. 6/7) and
+// Constrain2 (Eq. 8). iterate() collects steps_per_iteration env steps with the current
+// policy, then runs `epochs` passes of minibatch updates, and returns the iteration's stats.
+// Single-threaded and seeded: the same config (seed included) and env give a bit-identical run.
+//
+// RCBC choices (the paper leaves these open; see also DESIGN.md):
+//  - Loss per minibatch: lambda/(lambda+1) * PPO clipped surrogate on the env reward
+//    + 1/(lambda+1) * BC NLL of a demonstration minibatch of bc_minibatch_size pairs drawn
+//    alongside each PPO minibatch (sampled uniformly with the trainer's RNG); the critic and
+//    entropy terms are unweighted. With a state-dependent lambda the weights are per pair:
+//    lambda(s_t) on visited pairs, lambda(s_demo) on demonstrated pairs.
+//  - Threshold R_hat = alpha * r_max.
+//  - Constraint value C = E_hat[Q] - R_hat, where E_hat[Q] is, by default (EpisodeReturn), the
+//    mean undiscounted return of the episodes finished in the iteration (= E[Q(s0, a0)] with
+//    gamma = 1, the quantity r_max is expressed in). CriticQ uses the mean over visited pairs of
+//    Q(s,a) = r + gamma * V(s') (discounted units: give r_max in the same units).
+//  - Per-state constraint (Tabular / Network lambda): each visited pair of an episode finished
+//    in the iteration gets C(s,a) = G(episode) - R_hat, G the undiscounted return of its whole
+//    episode (past + future). This is "does passing through s lead to an episode meeting the
+//    bound", in the units of R_hat, without a discount mismatch. CriticQ uses r + gamma V(s').
+//    Tabular: C(s) is the mean over the iteration's pairs in s; states not visited keep lambda.
+//  - C is divided by a scale before the multiplier update (RMax: r_max; Threshold: |R_hat|;
+//    None: 1) so the multiplier learning rate is independent of the reward scale.
+//  - Model correction (Eq. 7, correction_checkpoint set): policy and critic start from the
+//    checkpoint, a frozen copy of the old critic gives Q_old(s,a) = r + gamma * V_old(s')
+//    (0 bootstrap on termination), R_hat(s,a) = alpha * Q_old(s,a) and the per-pair constraint
+//    is C(s,a) = Q_hat(s,a) - alpha * Q_old(s,a) with Q_hat = r + gamma * V(s') of the current
+//    critic (same discounted units as Q_old). The global C is the mean over visited pairs.
+//  - The multiplier is updated once per iteration, after the policy update, from the
+//    iteration's rollout (it uses no estimate when no episode finished: lambda unchanged).
+// Constrain2 (Eq. 8): maximise the PPO objective subject to BC NLL <= epsilon. A multiplier
+// mu >= 0 (same LagrangeMultiplier, constraint epsilon - NLL) rises while the mean NLL of the
+// iteration exceeds epsilon; the loss uses the same bounded re-weighting as RCBC:
+// 1/(mu+1) * PPO + mu/(mu+1) * NLL.
+// PPO+GAIL: a discriminator D(s,a) (MLP, logistic loss, demo = 1, policy = 0) trained each
+// iteration; learning reward = env reward + beta * -log(1 - D(s,a)).
+// PPO+RS: learning reward = env reward + reward_shaping(step).
+// Episode returns, metrics and constraints always use the env reward alone.
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rcbc/common/random.h"
+#include "rcbc/data/demonstration_dataset.h"
+#include "rcbc/envs/env.h"
+#include "rcbc/rl/actor_critic.h"
+#include "rcbc/rl/lagrange_multiplier.h"
+
+namespace rcbc::rl {
+
+enum class Algorithm { Ppo, PpoRs, PpoGail, Rcbc, Constrain2 };
+// "ppo" | "ppo_rs" | "ppo_gail" | "rcbc" | "constrain2" (std::invalid_argument otherwise).
+Algorithm algorithmFromString(const std::string& name);
+std::string toString(Algorithm algorithm);
+
+enum class ConstraintEstimate { EpisodeReturn, CriticQ };
+ConstraintEstimate constraintEstimateFromString(const std::string& name);  // "episode_return" | "critic_q"
+std::string toString(ConstraintEstimate estimate);
+
+enum class MultiplierKind { Global, Tabular, Network };
+MultiplierKind multiplierKindFromString(const std::string& name);  // "global" | "tabular" | "network"
+std::string toString(MultiplierKind kind);
+
+enum class ConstraintNormalization { None, Threshold, RMax };
+ConstraintNormalization constraintNormalizationFromString(
+    const std::string& name);  // "none" | "threshold" | "r_max"
+std::string toString(ConstraintNormalization normalization);
+
+// Defaults: SB3/CleanRL PPO (REFERENCE.md).
+struct PpoConfig {
+  double learning_rate = 3e-4;
+  int steps_per_iteration = 2048;
+  int minibatch_size = 64;
+  int epochs = 10;
+  double gamma = 0.99;
+  double gae_lambda = 0.95;
+  double clip_range = 0.2;
+  double value_coef = 0.5;
+  double entropy_coef = 0.0;
+  double max_grad_norm = 0.5;
+  bool normalize_advantages = true;  // per minibatch, as SB3
+  int max_episode_steps = 0;         // > 0: the trainer truncates longer episodes itself
+};
+
+struct RcbcConfig {
+  double alpha = 0.8;    // R_hat = alpha * r_max (or alpha * Q_old when correcting)
+  double r_max = 100.0;  // largest achievable undiscounted episode return
+  ConstraintEstimate estimate = ConstraintEstimate::EpisodeReturn;
+  MultiplierKind multiplier = MultiplierKind::Global;
+  LagrangeConfig lagrange;  // Global and Tabular
+  ConstraintNormalization normalization = ConstraintNormalization::RMax;
+  int bc_minibatch_size = 64;  // demonstrated pairs alongside each PPO minibatch
+  // Network lambda(s) = softplus(net(normalised s)); trained by Adam on mean_i lambda(s_i) * C_i.
+  std::vector<int> multiplier_hidden{32};
+  double multiplier_learning_rate = 1e-2;
+  int multiplier_epochs = 1;
+  // Non-empty: model correction (Eq. 7) from this checkpoint (written by Trainer::save).
+  std::string correction_checkpoint;
+};
+
+struct GailConfig {
+  double beta = 1.0;
+  std::vector<int> hidden_sizes{64, 64};
+  double learning_rate = 3e-4;
+  int epochs = 1;  // passes over the rollout per iteration
+  int minibatch_size = 64;
+};
+
+struct Constrain2Config {
+  double epsilon = 1e-10;  // bound on the mean BC NLL (the paper's value)
+  LagrangeConfig multiplier;
+  int bc_minibatch_size = 64;
+};
+
+struct TrainerConfig {
+  Algorithm algorithm = Algorithm::Ppo;
+  std::uint64_t seed = 1;
+  ActorCriticConfig policy;
+  PpoConfig ppo;
+  RcbcConfig rcbc;
+  GailConfig gail;
+  Constrain2Config constrain2;
+  // PpoRs: added to the env reward for learning (never to reported returns).
+  std::function<double(const envs::Step&)> reward_shaping;
+};
+
+struct IterationStats {
+  int iteration = 0;                      // 1 for the first call
+  long long env_steps = 0;                // total so far
+  int episodes = 0;                       // finished this iteration
+  double mean_episode_return = 0.0;       // env reward, undiscounted; NaN if no episode finished
+  double mean_episode_length = 0.0;       // NaN if no episode finished
+  std::vector<std::string> metric_names;  // env.metricNames()
+  std::vector<double> metric_means;       // mean over this iteration's steps
+  int divergences = 0;                    // steps with Step::diverged this iteration
+  double alpha = 0.0;
+  double threshold = 0.0;   // R_hat (mean over visited pairs when correcting)
+  double lambda = 0.0;      // multiplier after the update, mean over this iteration's visited pairs
+  double constraint = 0.0;  // C = E_hat[Q] - R_hat (unnormalised); NaN if not estimated
+  double bc_loss = 0.0;     // mean BC NLL over the minibatches (NaN if no demonstrations)
+  double policy_loss = 0.0;
+  double value_loss = 0.0;
+  double entropy = 0.0;
+  double approx_kl = 0.0;
+  double clip_fraction = 0.0;
+  double discriminator_loss = 0.0;  // PpoGail only
+  double collect_seconds = 0.0;
+  double update_seconds = 0.0;
+  double steps_per_second = 0.0;  // this iteration's steps / (collect + update) wall time
+};
+
+struct EvaluationResult {
+  std::vector<double> returns;  // env reward, undiscounted
+  std::vector<int> lengths;
+  std::vector<std::string> metric_names;
+  std::vector<std::vector<double>> metric_means;  // [episode][metric], mean over steps
+  std::vector<std::vector<int>> paths;  // [episode] discrete_state after reset, then after each step
+  int divergences = 0;
+  double meanReturn() const;
+};
+
+// Runs `episodes` episodes with the deterministic (mode) action; env resets are seeded by seed.
+// max_steps > 0 truncates longer episodes.
+EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episodes, std::uint64_t seed,
+                                int max_steps = 0);
+
+class Trainer {
+ public:
+  // demonstrations: required for Rcbc, Constrain2 and PpoGail (std::invalid_argument otherwise,
+  // also when its sizes do not match the env); must outlive the trainer. The env must outlive it too.
+  Trainer(envs::Env& env, const TrainerConfig& config,
+          const data::DemonstrationDataset* demonstrations = nullptr);
+  ~Trainer();
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  IterationStats iterate();
+
+  // Deterministic evaluation with the current policy. If env is the training env, the
+  // in-progress training episode is abandoned (the next iterate() starts a new one).
+  EvaluationResult evaluate(envs::Env& env, int episodes, std::uint64_t seed, int max_steps = 0);
+
+  // Effective from the next update (trainer_node's set_alpha calls this between iterations).
+  void setAlpha(double alpha);
+  double alpha() const;
+  double threshold() const;  // alpha * r_max
+
+  const TrainerConfig& config() const { return config_; }
+  Policy& policy() { return policy_; }
+  const Policy& policy() const { return policy_; }
+  // Global or tabular multiplier (RCBC), or mu (Constrain2).
+  const LagrangeMultiplier& multiplier() const { return multiplier_; }
+  // lambda(s) for any kind: global value, table entry of discrete_state, or the network at obs.
+  double lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const;
+  int iteration() const { return iteration_; }
+  long long envSteps() const { return env_steps_; }
+
+  // Whole learner state: policy + critic + normaliser, multiplier(s), Adam state, counters;
+  // metadata: algorithm, env name, spaces, alpha, r_max, alpha_conditioned, seed, plus extra.
+  void save(const std::string& path, const std::map<std::string, std::string>& extra_metadata = {}) const;
+  // Restores a save() of a trainer with the same env spaces and network sizes
+  // (std::runtime_error naming the file otherwise).
+  void load(const std::string& path);
+
+ private:
+  struct Impl;
+  envs::Env& env_;
+  TrainerConfig config_;
+  const data::DemonstrationDataset* demonstrations_;
+  Policy policy_;
+  LagrangeMultiplier multiplier_;
+  int iteration_ = 0;
+  long long env_steps_ = 0;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rcbc::rl
