@@ -81,13 +81,14 @@ if(NOT RCBC_CORE_ONLY)
     rcbc_warnings(rcbc_ros)
   endif()
 
+  find_package(yaml-cpp REQUIRED)  # tools and nodes read YAML; the core never does
   # Every src/nodes/<name>.cpp and src/tools/<name>.cpp is one program of that name.
   file(GLOB RCBC_PROGRAMS CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/src/nodes/*.cpp ${PROJECT_SOURCE_DIR}/src/tools/*.cpp)
   foreach(src ${RCBC_PROGRAMS})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} rcbc_ros)
+    target_link_libraries(${name} rcbc_ros yaml-cpp)
     add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
     rcbc_warnings(${name})
     install(TARGETS ${name} RUNTIME DESTINATION ${RCBC_BIN_DESTINATION})
