@@ -22,7 +22,7 @@ class RunningNormalizer {
 
   void update(const Eigen::Ref<const Eigen::VectorXd>& x);
   // Batch update, columns are samples.
-  void update(const Eigen::Ref<const Eigen::MatrixXd>& batch);
+  void updateBatch(const Eigen::Ref<const Eigen::MatrixXd>& batch);
   // Merges statistics gathered elsewhere (parallel algorithm).
   void merge(double count, const Eigen::VectorXd& mean, const Eigen::VectorXd& m2);
   void merge(const RunningNormalizer& other) { merge(other.count_, other.mean_, other.m2_); }

@@ -1,0 +1,147 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+
+#include "rcbc/nn/checkpoint.h"
+
+namespace {
+
+std::string tempPath(const std::string& name) { return ::testing::TempDir() + "rcbc_ckpt_" + name; }
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+void writeAll(const std::string& path, const std::string& data) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(data.data(), static_cast<std::streamsize>(data.size()));
+}
+
+rcbc::nn::Checkpoint sample() {
+  rcbc::nn::Checkpoint cp;
+  cp.setMeta("algorithm", "rcbc");
+  cp.setMeta("alpha", 0.8);
+  Eigen::MatrixXd m(2, 3);
+  m << 1, 2, 3, 4, 5, 6;
+  cp.addTensor("w", m);
+  cp.addTensor("v", Eigen::VectorXf::LinSpaced(5, 0.f, 1.f));
+  cp.addScalar("count", 42.0);
+  return cp;
+}
+
+void expectLoadError(const std::string& path, const std::string& needle) {
+  try {
+    rcbc::nn::Checkpoint::load(path);
+    FAIL() << "no error for " << needle;
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg;
+  }
+}
+
+}  // namespace
+
+TEST(CheckpointFormatTest, RoundTrip) {
+  const std::string path = tempPath("roundtrip.ckpt");
+  sample().save(path);
+  EXPECT_FALSE(std::ifstream(path + ".tmp").good());  // renamed away
+  const auto cp = rcbc::nn::Checkpoint::load(path);
+  EXPECT_EQ(cp.meta("algorithm"), "rcbc");
+  EXPECT_DOUBLE_EQ(cp.metaDouble("alpha"), 0.8);
+  const auto& w = cp.tensor("w", 2, 3);
+  EXPECT_EQ(w.matrix()(1, 2), 6.0);
+  EXPECT_EQ(w.matrix()(0, 1), 2.0);
+  EXPECT_EQ(cp.tensor("v").rows, 5);
+  EXPECT_DOUBLE_EQ(cp.scalar("count"), 42.0);
+  EXPECT_EQ(cp.path(), path);
+  std::remove(path.c_str());
+}
+
+TEST(CheckpointFormatTest, CrcMatchesZlibValue) {
+  // Standard check value of CRC-32/IEEE.
+  EXPECT_EQ(rcbc::nn::crc32("123456789", 9), 0xCBF43926U);
+}
+
+TEST(CheckpointFormatTest, RejectsTruncatedFile) {
+  const std::string path = tempPath("truncated.ckpt");
+  sample().save(path);
+  const std::string data = readAll(path);
+  writeAll(path, data.substr(0, data.size() - 7));
+  expectLoadError(path, "truncated");
+  writeAll(path, data.substr(0, 10));
+  expectLoadError(path, "truncated");
+  std::remove(path.c_str());
+}
+
+TEST(CheckpointFormatTest, RejectsBitFlip) {
+  const std::string path = tempPath("flipped.ckpt");
+  sample().save(path);
+  std::string data = readAll(path);
+  data[data.size() - 3] ^= 0x10;
+  writeAll(path, data);
+  expectLoadError(path, "checksum");
+  std::remove(path.c_str());
+}
+
+TEST(CheckpointFormatTest, RejectsBadMagicVersionAndMissingFile) {
+  const std::string path = tempPath("magic.ckpt");
+  sample().save(path);
+  std::string data = readAll(path);
+  std::string bad = data;
+  bad[0] = 'X';
+  writeAll(path, bad);
+  expectLoadError(path, "magic");
+  bad = data;
+  bad[8] = 9;  // version
+  writeAll(path, bad);
+  expectLoadError(path, "version");
+  std::remove(path.c_str());
+  expectLoadError(path, "cannot open");
+}
+
+TEST(CheckpointFormatTest, ShapeMismatchNamesFileAndTensor) {
+  const std::string path = tempPath("shape.ckpt");
+  sample().save(path);
+  const auto cp = rcbc::nn::Checkpoint::load(path);
+  try {
+    cp.tensor("w", 3, 2);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'w'"), std::string::npos) << msg;
+  }
+  EXPECT_THROW(cp.tensor("nope"), std::runtime_error);
+  EXPECT_THROW(cp.meta("nope"), std::runtime_error);
+  std::remove(path.c_str());
+}
+
+TEST(CheckpointFormatTest, HugeShapeRejectedBeforeAllocation) {
+  // A well-formed file (correct size and CRC) whose tensor claims 2^40 x 2^20 values.
+  std::string body;
+  auto u32 = [](std::string& s, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+  };
+  auto u64 = [](std::string& s, std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+  };
+  u32(body, 1);
+  body += "x";
+  u64(body, 1ULL << 40);
+  u64(body, 1ULL << 20);
+  body += std::string(16, '\0');
+  std::string file = "RCBCCKPT";
+  u32(file, 1);
+  u32(file, 0);
+  u32(file, 1);
+  u64(file, body.size());
+  u32(file, rcbc::nn::crc32(body.data(), body.size()));
+  file += body;
+  const std::string path = tempPath("huge.ckpt");
+  writeAll(path, file);
+  expectLoadError(path, "exceeds the file size");
+  std::remove(path.c_str());
+}
