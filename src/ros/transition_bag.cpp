@@ -22,7 +22,7 @@ bool allFinite(const std::vector<float>& v) {
 }  // namespace
 
 rcbc::data::DemonstrationDataset readTransitionBag(const std::string& path, const std::string& topic,
-                                             BagReadReport* report) {
+                                                   BagReadReport* report) {
   BagReadReport local;
   BagReadReport& r = report ? *report : local;
   r = BagReadReport{};
@@ -34,8 +34,8 @@ rcbc::data::DemonstrationDataset readTransitionBag(const std::string& path, cons
     bag.open(path, rosbag::bagmode::Read);
   } catch (const rosbag::BagUnindexedException&) {
     throw std::runtime_error("demonstration bag " + path +
-                             ": the bag is not indexed (a recorder was killed?); run `rosbag reindex " + path +
-                             "` and try again");
+                             ": the bag is not indexed (a recorder was killed?); run `rosbag reindex " +
+                             path + "` and try again");
   } catch (const rosbag::BagException& e) {
     throw std::runtime_error("demonstration bag " + path + ": cannot be read (" + e.what() +
                              "); if it was cut short, try `rosbag reindex " + path + "`");
@@ -68,18 +68,19 @@ rcbc::data::DemonstrationDataset readTransitionBag(const std::string& path, cons
         if (r.skipped++ == 0) r.first_skip_reason = reason;
         continue;
       }
-      if (dataset.empty() && dataset.observationSize() == 0) dataset = rcbc::data::DemonstrationDataset(obs, act);
+      if (dataset.empty() && dataset.observationSize() == 0)
+        dataset = rcbc::data::DemonstrationDataset(obs, act);
       dataset.add(Eigen::VectorXf::Map(t->observation.data(), obs).cast<double>(),
                   Eigen::VectorXf::Map(t->action.data(), act).cast<double>(), t->reward, t->done);
       ++r.kept;
     }
   } catch (const rosbag::BagException& e) {
-    throw std::runtime_error("demonstration bag " + path + ": corrupt (" + e.what() + "); try `rosbag reindex " +
-                             path + "` or record it again");
+    throw std::runtime_error("demonstration bag " + path + ": corrupt (" + e.what() +
+                             "); try `rosbag reindex " + path + "` or record it again");
   }
   if (dataset.empty()) {
-    throw std::runtime_error("demonstration bag " + path + ": no usable Transition on '" + topic +
-                             "' (" + std::to_string(r.skipped) + " skipped: " + r.first_skip_reason + ")");
+    throw std::runtime_error("demonstration bag " + path + ": no usable Transition on '" + topic + "' (" +
+                             std::to_string(r.skipped) + " skipped: " + r.first_skip_reason + ")");
   }
   return dataset;
 }

@@ -1,7 +1,6 @@
 // Writes the Grid-World demonstration bag from a move string (config/gridworld/demo_path.txt).
 //   rosrun rcbc rcbc_gridworld_demo --layout config/gridworld/two_doors.txt \
 //     --path config/gridworld/demo_path.txt --output bags/gridworld_demo.bag
-#include <fstream>
 #include <iostream>
 #include <map>
 
@@ -21,25 +20,9 @@ int main(int argc, char** argv) {
   }
   try {
     rcbc::envs::GridWorld env(rcbc::envs::GridWorldLayout::fromFile(args["--layout"]));
-    std::ifstream in(args["--path"]);
-    if (!in) throw std::runtime_error("cannot open the move file " + args["--path"]);
-    std::string line, moves;
-    while (std::getline(in, line)) {
-      if (!line.empty() && line[0] != '#') moves += line;
-    }
-    rcbc::data::DemonstrationDataset demo(env.observationSpace().size, 1);
-    rcbc::envs::Step step;
-    rcbc::Rng rng(0);
-    env.reset(rng, step);
+    const auto demo = rcbc::envs::demonstrateMoves(env, rcbc::envs::readMovesFile(args["--path"]));
     double total = 0;
-    for (int a : rcbc::envs::GridWorld::parseMoves(moves)) {
-      const Eigen::VectorXd observation = step.observation;
-      env.step(Eigen::VectorXd::Constant(1, a), step);
-      total += step.reward;
-      demo.add(observation, Eigen::VectorXd::Constant(1, a), step.reward, step.done());
-      if (step.done()) break;
-    }
-    if (!step.terminated) throw std::runtime_error("the moves in " + args["--path"] + " do not reach a goal");
+    for (double r : demo.rewards()) total += r;
     rcbc_ros::writeTransitionBag(args["--output"], demo);
     std::cout << "wrote " << demo.size() << " transitions (return " << total << ", ends at ("
               << env.position().x << "," << env.position().y << ")) to " << args["--output"] << "\n";

@@ -2,8 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
-
 using namespace rcbc::envs;
 
 namespace {
@@ -11,14 +9,7 @@ GridWorldLayout shippedLayout() {
   return GridWorldLayout::fromFile(RCBC_SOURCE_DIR "/config/gridworld/two_doors.txt");
 }
 
-std::string shippedDemoMoves() {
-  std::ifstream in(RCBC_SOURCE_DIR "/config/gridworld/demo_path.txt");
-  std::string line, moves;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line[0] != '#') moves += line;
-  }
-  return moves;
-}
+std::string shippedDemoMoves() { return readMovesFile(RCBC_SOURCE_DIR "/config/gridworld/demo_path.txt"); }
 
 // Plays the moves; returns the total reward and the final cell.
 std::pair<double, GridCell> play(GridWorld& env, const std::string& moves, Step& step) {
@@ -58,6 +49,17 @@ TEST(GridWorld, DemonstrationPassesTheLowerDoorAndEndsAtFifty) {
   EXPECT_EQ(step.discrete_state, 9);
   EXPECT_DOUBLE_EQ(step.observation.sum(), 1.0);
   EXPECT_DOUBLE_EQ(step.observation[9], 1.0);
+}
+
+TEST(GridWorld, DemonstrateMovesRecordsThePairsUpToTheGoal) {
+  GridWorld env(shippedLayout());
+  const auto demo = demonstrateMoves(env, shippedDemoMoves());
+  EXPECT_EQ(demo.size(), 15);
+  EXPECT_EQ(demo.numEpisodes(), 1);
+  EXPECT_DOUBLE_EQ(demo.observations()(0, 0), 1.0);  // the first observation is the start cell
+  EXPECT_DOUBLE_EQ(demo.actions()(0, 0), GridWorld::kRight);
+  EXPECT_DOUBLE_EQ(demo.rewards().back(), 50.0);
+  EXPECT_THROW(demonstrateMoves(env, "RRR"), std::runtime_error);
 }
 
 TEST(GridWorld, UpperDoorRouteReachesHundredInEighteenSteps) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "rcbc/data/demonstration_dataset.h"
 #include "rcbc/envs/env.h"
 
 namespace rcbc::envs {
@@ -66,5 +67,12 @@ class GridWorld : public Env {
   GridCell position_;
   int steps_ = 0;
 };
+
+// Reads a move file (config/gridworld/demo_path.txt: '#' comments, then U/D/L/R letters).
+std::string readMovesFile(const std::string& path);
+
+// Plays the moves from a reset and records every (observation, action, reward, done) pair up
+// to the first goal. Throws std::runtime_error if the moves never reach a goal.
+data::DemonstrationDataset demonstrateMoves(GridWorld& env, const std::string& moves);
 
 }  // namespace rcbc::envs

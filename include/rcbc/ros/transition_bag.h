@@ -21,8 +21,8 @@ struct BagReadReport {
 // topic of another type. Messages whose sizes disagree with the first message, or that hold
 // non-finite numbers, are skipped and counted in the report.
 rcbc::data::DemonstrationDataset readTransitionBag(const std::string& path,
-                                             const std::string& topic = kDefaultTransitionTopic,
-                                             BagReadReport* report = nullptr);
+                                                   const std::string& topic = kDefaultTransitionTopic,
+                                                   BagReadReport* report = nullptr);
 
 // Writes the dataset as one Transition per pair (stamps 1 ms apart from t = 1 s) to `path`,
 // through a temporary file renamed at the end so a failed write never leaves half a bag.

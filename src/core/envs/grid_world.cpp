@@ -175,4 +175,29 @@ std::vector<int> GridWorld::parseMoves(const std::string& moves) {
 
 char GridWorld::moveLetter(int action) { return "UDLR"[action & 3]; }
 
+std::string readMovesFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("Grid-World moves " + path + ": cannot open the file");
+  std::string line, moves;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] != '#') moves += line;
+  }
+  return moves;
+}
+
+data::DemonstrationDataset demonstrateMoves(GridWorld& env, const std::string& moves) {
+  data::DemonstrationDataset demo(env.observationSpace().size, 1);
+  Step step;
+  Rng rng(0);
+  env.reset(rng, step);
+  for (int a : GridWorld::parseMoves(moves)) {
+    const Eigen::VectorXd observation = step.observation;
+    env.step(Eigen::VectorXd::Constant(1, a), step);
+    demo.add(observation, Eigen::VectorXd::Constant(1, a), step.reward, step.done());
+    if (step.done()) break;
+  }
+  if (!step.terminated) throw std::runtime_error("Grid-World moves '" + moves + "' do not reach a goal");
+  return demo;
+}
+
 }  // namespace rcbc::envs
