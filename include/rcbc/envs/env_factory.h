@@ -11,8 +11,11 @@ namespace rcbc::envs {
 
 using EnvOptions = std::map<std::string, std::string>;
 
-// name: "gridworld" (option "layout": path of a layout file), ... Relative paths are taken
-// from `base_dir` (the package directory). Throws std::invalid_argument for an unknown name
+// name and options:
+//   "gridworld"                 layout (path, default config/gridworld/two_doors.txt)
+//   "inverted_pendulum"         model (MJCF path), target (cart x, default 0.5), max_episode_steps (1000)
+//   "inverted_double_pendulum"  model, target (default 0.3), max_episode_steps (1000)
+// Relative paths are taken from `base_dir` (the package directory). Throws std::invalid_argument for an unknown name
 // or option, naming it and the known ones.
 std::unique_ptr<Env> makeEnv(const std::string& name, const EnvOptions& options, const std::string& base_dir);
 

@@ -1,10 +1,12 @@
 #include "rcbc/envs/env_factory.h"
 
+#include <cmath>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
 
 #include "rcbc/envs/grid_world.h"
+#include "rcbc/envs/mujoco_pendulum.h"
 
 namespace rcbc::envs {
 
@@ -28,15 +30,48 @@ std::string option(const EnvOptions& options, const std::string& key, const std:
   const auto it = options.find(key);
   return it == options.end() ? fallback : it->second;
 }
+
+double number(const std::string& env, const EnvOptions& options, const std::string& key, double fallback) {
+  const auto it = options.find(key);
+  if (it == options.end()) return fallback;
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(it->second, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != it->second.size() || !std::isfinite(v)) {
+    throw std::invalid_argument("env '" + env + "': option '" + key + "' = '" + it->second +
+                                "' is not a number");
+  }
+  return v;
+}
 }  // namespace
 
-std::unique_ptr<Env> makeEnv(const std::string& name, const EnvOptions& options, const std::string& base_dir) {
+std::unique_ptr<Env> makeEnv(const std::string& name, const EnvOptions& options,
+                             const std::string& base_dir) {
   if (name == "gridworld") {
     checkOptions(name, options, {"layout"});
-    return std::make_unique<GridWorld>(
-        GridWorldLayout::fromFile(resolve(option(options, "layout", "config/gridworld/two_doors.txt"), base_dir)));
+    return std::make_unique<GridWorld>(GridWorldLayout::fromFile(
+        resolve(option(options, "layout", "config/gridworld/two_doors.txt"), base_dir)));
   }
-  throw std::invalid_argument("unknown env '" + name + "' (known: gridworld)");
+  if (name == "inverted_pendulum" || name == "inverted_double_pendulum") {
+    checkOptions(name, options, {"model", "target", "max_episode_steps"});
+    const bool single = name == "inverted_pendulum";
+    const std::string model =
+        options.count("model")
+            ? resolve(options.at("model"), base_dir)
+            : mujocoModelPath(single ? "inverted_pendulum.xml" : "inverted_double_pendulum.xml");
+    const double target =
+        number(name, options, "target",
+               single ? InvertedPendulumEnv::kDefaultTargetX : InvertedDoublePendulumEnv::kDefaultTargetX);
+    const int steps = static_cast<int>(number(name, options, "max_episode_steps", 1000));
+    if (single) return std::make_unique<InvertedPendulumEnv>(model, target, steps);
+    return std::make_unique<InvertedDoublePendulumEnv>(model, target, steps);
+  }
+  throw std::invalid_argument("unknown env '" + name +
+                              "' (known: gridworld, inverted_pendulum, inverted_double_pendulum)");
 }
 
 }  // namespace rcbc::envs
