@@ -1,6 +1,7 @@
 #pragma once
 // Builds an environment by name from string options, for the experiment runner and
 // trainer_node: one place that knows every environment and its option names.
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -18,5 +19,13 @@ using EnvOptions = std::map<std::string, std::string>;
 // Relative paths are taken from `base_dir` (the package directory). Throws std::invalid_argument for an unknown name
 // or option, naming it and the known ones.
 std::unique_ptr<Env> makeEnv(const std::string& name, const EnvOptions& options, const std::string& base_dir);
+
+// The PPO+RS shaping bonus (paper section 4.2: "a bonus when the pendulum reaches the target
+// position"): weight * max(0, 1 - d / scale), d the env metric `metric` (e.g.
+// "distance_to_target"). Linear rather than a narrow bump so PPO gets a gradient from the
+// start (d = scale at the centre of the rail when scale = |target|). Throws
+// std::invalid_argument if the env has no such metric or scale <= 0.
+std::function<double(const Step&)> makeDistanceShaping(const Env& env, const std::string& metric, double weight,
+                                                       double scale);
 
 }  // namespace rcbc::envs

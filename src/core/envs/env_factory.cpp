@@ -1,5 +1,6 @@
 #include "rcbc/envs/env_factory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -72,6 +73,22 @@ std::unique_ptr<Env> makeEnv(const std::string& name, const EnvOptions& options,
   }
   throw std::invalid_argument("unknown env '" + name +
                               "' (known: gridworld, inverted_pendulum, inverted_double_pendulum)");
+}
+
+std::function<double(const Step&)> makeDistanceShaping(const Env& env, const std::string& metric, double weight,
+                                                       double scale) {
+  const auto names = env.metricNames();
+  const auto it = std::find(names.begin(), names.end(), metric);
+  if (it == names.end()) {
+    throw std::invalid_argument("reward shaping: env '" + env.name() + "' has no metric '" + metric + "'");
+  }
+  if (!(scale > 0) || !std::isfinite(weight)) {
+    throw std::invalid_argument("reward shaping: scale must be > 0 and weight finite");
+  }
+  const std::size_t index = static_cast<std::size_t>(it - names.begin());
+  return [index, weight, scale](const Step& step) {
+    return weight * std::max(0.0, 1.0 - step.metrics[index] / scale);
+  };
 }
 
 }  // namespace rcbc::envs
