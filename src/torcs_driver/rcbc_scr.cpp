@@ -1,0 +1,614 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+// rcbc_scr: a TORCS 1.3.7 robot module that speaks the SCR protocol (Simulated Car Racing
+// championship, arXiv 1304.1672) over UDP, written for rcbc. GPL-2.0-or-later because it
+// includes the TORCS headers; see LICENSE and README.md in this directory.
+//
+// Robot idx i (0..9) listens on UDP port base_port + i. Besides the stock server it offers
+// a synchronous mode (TORCS waits for every action), a tick counter and the car pose in
+// every state, a check of every action (non-finite or out-of-range actions are replaced by
+// a safe one and counted), bounded NUL-terminated datagrams, and no exit() on socket
+// errors. Parameters: README.md ("Parameters").
+#include <arpa/inet.h>
+#include <dlfcn.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <car.h>
+#include <raceman.h>
+#include <robot.h>
+#include <robottools.h>
+#include <tgf.h>
+#include <track.h>
+
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "rcbc/torcs/scr_codec.h"
+#include "track_strip.h"
+
+namespace {
+
+using rcbc::torcs::ScrAction;
+using rcbc::torcs_driver::TrackStrip;
+using rcbc::torcs_driver::Vec2;
+
+constexpr int kMaxRobots = 10;
+constexpr int kTrackSensors = rcbc::torcs::kScrTrackSensors;
+constexpr int kOpponentSensors = rcbc::torcs::kScrOpponentSensors;
+constexpr int kFocusSensors = rcbc::torcs::kScrFocusSensors;
+constexpr double kSensorRange = 200.0;      // m, SCR 2010+ range finders and opponents
+constexpr std::size_t kMaxDatagram = 1000;  // bytes, as the stock server and clients
+constexpr double kPi = 3.14159265358979323846;
+
+const char* const kRobotNames[kMaxRobots] = {"rcbc_scr 1", "rcbc_scr 2", "rcbc_scr 3", "rcbc_scr 4",
+                                             "rcbc_scr 5", "rcbc_scr 6", "rcbc_scr 7", "rcbc_scr 8",
+                                             "rcbc_scr 9", "rcbc_scr 10"};
+
+void logLine(const char* fmt, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  std::fprintf(stderr, "rcbc_scr: %s\n", buf);
+}
+
+// ---------------------------------------------------------------------------------------
+// Parameters: drivers/rcbc_scr/rcbc_scr.xml (section "rcbc scr"), then the environment.
+struct Params {
+  int base_port = 3001;
+  bool synchronous = true;
+  double sync_timeout_s = 5.0;     // sync mode: wait this long for an action, then brake
+  double timed_timeout_s = 0.010;  // timed mode: stock 10 ms, then reuse the last action
+  std::string bind_address = "0.0.0.0";
+  bool verbose = false;
+};
+
+double envNumber(const char* name, double fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  char* end = nullptr;
+  const double x = std::strtod(v, &end);
+  if (end == v || *end != '\0' || !std::isfinite(x)) {
+    logLine("ignoring %s='%s': not a number", name, v);
+    return fallback;
+  }
+  return x;
+}
+
+Params loadParams() {
+  Params p;
+  std::string path = std::string(GetLocalDir()) + "drivers/rcbc_scr/rcbc_scr.xml";
+  void* h = GfParmReadFile(path.c_str(), GFPARM_RMODE_STD);
+  if (!h) {
+    path = std::string(GetDataDir()) + "drivers/rcbc_scr/rcbc_scr.xml";
+    h = GfParmReadFile(path.c_str(), GFPARM_RMODE_STD);
+  }
+  if (h) {
+    const char* sect = "rcbc scr";
+    p.base_port = static_cast<int>(GfParmGetNum(h, sect, "base port", nullptr, p.base_port));
+    const std::string mode = GfParmGetStr(h, sect, "mode", "sync");
+    p.synchronous = mode != "timed";
+    p.sync_timeout_s = GfParmGetNum(h, sect, "sync timeout", nullptr, p.sync_timeout_s);
+    p.timed_timeout_s = GfParmGetNum(h, sect, "timed timeout", nullptr, p.timed_timeout_s);
+    p.bind_address = GfParmGetStr(h, sect, "bind address", p.bind_address.c_str());
+    p.verbose = std::string(GfParmGetStr(h, sect, "verbose", "no")) == "yes";
+    GfParmReleaseHandle(h);
+  }
+  p.base_port = static_cast<int>(envNumber("RCBC_SCR_BASE_PORT", p.base_port));
+  if (const char* m = std::getenv("RCBC_SCR_MODE"); m && *m) {
+    if (!std::strcmp(m, "sync") || !std::strcmp(m, "timed"))
+      p.synchronous = !std::strcmp(m, "sync");
+    else
+      logLine("ignoring RCBC_SCR_MODE='%s': use sync or timed", m);
+  }
+  p.sync_timeout_s = envNumber("RCBC_SCR_SYNC_TIMEOUT", p.sync_timeout_s);
+  if (const char* a = std::getenv("RCBC_SCR_BIND_ADDRESS"); a && *a) p.bind_address = a;
+  if (p.base_port < 1 || p.base_port > 65535 - kMaxRobots) {
+    logLine("base port %d out of range, using 3001", p.base_port);
+    p.base_port = 3001;
+  }
+  if (!(p.sync_timeout_s > 0)) p.sync_timeout_s = 5.0;
+  if (!(p.timed_timeout_s > 0)) p.timed_timeout_s = 0.010;
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------
+// Track geometry: the main segments as a TrackStrip, subdivided so that an arc's chord
+// departs from it by at most 1 cm.
+struct TrackGeometry {
+  TrackStrip strip;
+  std::vector<int> seg_first_cell;  // by tTrackSeg::id
+  std::vector<int> seg_cells;
+  double length = 0.0;
+
+  void build(tTrack* track) {
+    strip.clear();
+    seg_first_cell.assign(track->nseg, 0);
+    seg_cells.assign(track->nseg, 1);
+    length = track->length;
+    tTrackSeg* first = track->seg;
+    for (int i = 0; i < track->nseg && first->id != 0; ++i) first = first->next;
+    tTrackSeg* seg = first;
+    for (int i = 0; i < track->nseg; ++i, seg = seg->next) {
+      const Vec2 sl{seg->vertex[TR_SL].x, seg->vertex[TR_SL].y};
+      const Vec2 sr{seg->vertex[TR_SR].x, seg->vertex[TR_SR].y};
+      if (seg->id < 0 || seg->id >= track->nseg) continue;
+      seg_first_cell[seg->id] = strip.cellCount();
+      if (seg->type == TR_STR) {
+        strip.addCrossSection(sl, sr);
+        seg_cells[seg->id] = 1;
+        continue;
+      }
+      const Vec2 c{seg->center.x, seg->center.y};
+      const Vec2 el{seg->vertex[TR_EL].x, seg->vertex[TR_EL].y};
+      const Vec2 er{seg->vertex[TR_ER].x, seg->vertex[TR_ER].y};
+      const double rl0 = std::hypot(sl.x - c.x, sl.y - c.y), rl1 = std::hypot(el.x - c.x, el.y - c.y);
+      const double rr0 = std::hypot(sr.x - c.x, sr.y - c.y), rr1 = std::hypot(er.x - c.x, er.y - c.y);
+      const double al = std::atan2(sl.y - c.y, sl.x - c.x), ar = std::atan2(sr.y - c.y, sr.x - c.x);
+      const double sign = seg->type == TR_LFT ? 1.0 : -1.0;
+      const double rmax = std::max(std::max(rl0, rl1), std::max(rr0, rr1));
+      const double max_step = std::sqrt(8.0 * 0.01 / std::max(rmax, 1.0));  // sagitta <= 1 cm
+      const int pieces = std::max(1, static_cast<int>(std::ceil(seg->arc / max_step)));
+      for (int k = 0; k < pieces; ++k) {
+        const double f = static_cast<double>(k) / pieces;
+        const double rl = rl0 + (rl1 - rl0) * f, rr = rr0 + (rr1 - rr0) * f;
+        const double dl = al + sign * seg->arc * f, dr = ar + sign * seg->arc * f;
+        strip.addCrossSection({c.x + rl * std::cos(dl), c.y + rl * std::sin(dl)},
+                              {c.x + rr * std::cos(dr), c.y + rr * std::sin(dr)});
+      }
+      seg_cells[seg->id] = pieces;
+    }
+  }
+
+  // The strip cell under the car, -1 if none (off the racing surface).
+  int cellOf(const tCarElt* car) const {
+    const tTrackSeg* seg = car->_trkPos.seg;
+    if (!seg || seg->id < 0 || seg->id >= static_cast<int>(seg_first_cell.size())) return -1;
+    int guess = seg_first_cell[seg->id];
+    const int n = seg_cells[seg->id];
+    if (n > 1 && seg->arc > 0) {
+      const int k = static_cast<int>(car->_trkPos.toStart / seg->arc * n);
+      guess += std::min(std::max(k, 0), n - 1);
+    }
+    return strip.locate({car->_pos_X, car->_pos_Y}, guess);
+  }
+};
+
+// ---------------------------------------------------------------------------------------
+// One robot instance: its socket, client and per-race state.
+struct Robot {
+  int fd = -1;
+  sockaddr_in client{};
+  bool has_client = false;
+  std::array<double, kTrackSensors> angles_deg = rcbc::torcs::defaultTrackSensorAngles();
+  ScrAction last;  // the action applied at the previous tick
+  std::uint64_t tick = 0;
+  double prev_dist = -1.0, dist_raced = 0.0;
+  std::uint64_t rejected = 0, timeouts = 0, socket_errors = 0;
+  std::string out;  // state string buffer (reused)
+};
+
+Params g_params;
+TrackGeometry g_geometry;
+tTrack* g_track = nullptr;
+Robot g_robots[kMaxRobots];
+bool g_restart_requested = false;
+
+ScrAction safeAction(const ScrAction& last) {
+  ScrAction a;
+  a.brake = 1.0;
+  a.throttle = 0.0;
+  a.steering = 0.0;
+  a.clutch = 0.0;
+  a.gear = last.gear;
+  a.focus_deg = last.focus_deg;
+  return a;
+}
+
+void closeSocket(Robot& r) {
+  if (r.fd >= 0) ::close(r.fd);
+  r.fd = -1;
+}
+
+bool openSocket(int index, Robot& r) {
+  closeSocket(r);
+  r.fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (r.fd < 0) {
+    logLine("robot %d: socket() failed: %s", index, std::strerror(errno));
+    return false;
+  }
+  const int one = 1;
+  ::setsockopt(r.fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(g_params.base_port + index));
+  if (::inet_pton(AF_INET, g_params.bind_address.c_str(), &addr.sin_addr) != 1) {
+    logLine("robot %d: bad bind address '%s', using 0.0.0.0", index, g_params.bind_address.c_str());
+    addr.sin_addr.s_addr = htonl(INADDR_ANY);
+  }
+  if (::bind(r.fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) {
+    logLine("robot %d: cannot bind UDP port %d: %s", index, g_params.base_port + index, std::strerror(errno));
+    closeSocket(r);
+    return false;
+  }
+  return true;
+}
+
+void sendText(int index, Robot& r, const char* text, std::size_t len) {
+  if (r.fd < 0 || !r.has_client) return;
+  // The NUL goes out too: the stock server sends strlen + 1 bytes and C clients rely on it.
+  if (::sendto(r.fd, text, len + 1, 0, reinterpret_cast<const sockaddr*>(&r.client), sizeof r.client) < 0) {
+    if (r.socket_errors++ < 5) logLine("robot %d: sendto failed: %s", index, std::strerror(errno));
+  }
+}
+void sendText(int index, Robot& r, const char* text) { sendText(index, r, text, std::strlen(text)); }
+
+enum class Received { Nothing, Datagram, Error };
+
+// Waits up to timeout_s for one datagram; buf receives it NUL-terminated (at most
+// kMaxDatagram bytes; `truncated` tells when it was longer).
+Received receive(Robot& r, double timeout_s, char (&buf)[kMaxDatagram + 1], std::size_t& len,
+                 sockaddr_in& from, bool& truncated) {
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  for (;;) {
+    const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
+    int ms = left <= 0 ? 0 : static_cast<int>(std::ceil(left * 1000.0));
+    pollfd pfd{r.fd, POLLIN, 0};
+    const int ready = ::poll(&pfd, 1, ms);
+    if (ready < 0) {
+      if (errno == EINTR) continue;
+      return Received::Error;
+    }
+    if (ready == 0) return Received::Nothing;
+    socklen_t alen = sizeof from;
+    const ssize_t n =
+        ::recvfrom(r.fd, buf, kMaxDatagram, MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &alen);
+    if (n < 0) {
+      if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) continue;
+      // ECONNREFUSED and friends (an ICMP error from an earlier send): not fatal.
+      if (errno == ECONNREFUSED) continue;
+      return Received::Error;
+    }
+    truncated = static_cast<std::size_t>(n) > kMaxDatagram;
+    len = truncated ? kMaxDatagram : static_cast<std::size_t>(n);
+    buf[len] = '\0';
+    // Strip the trailing NUL(s) a C client may send with its string.
+    while (len > 0 && buf[len - 1] == '\0') --len;
+    return Received::Datagram;
+  }
+}
+
+bool looksLikeInit(const char* text) {
+  return std::strstr(text, "(init") != nullptr || !std::strncmp(text, "SCR", 3);
+}
+
+// Handles an identification datagram: adopts the sender as the client, its angles, and
+// answers ***identified***.
+void identify(int index, Robot& r, const char* text, const sockaddr_in& from) {
+  std::string id;
+  std::array<double, kTrackSensors> angles{};
+  if (rcbc::torcs::parseInit(text, id, angles)) {
+    r.angles_deg = angles;
+  } else {
+    r.angles_deg = rcbc::torcs::defaultTrackSensorAngles();  // stock: bad init -> defaults
+  }
+  r.client = from;
+  r.has_client = true;
+  sendText(index, r, "***identified***");
+  if (g_params.verbose) logLine("robot %d: client identified", index);
+}
+
+// ---------------------------------------------------------------------------------------
+// Sensors.
+
+double normPi(double a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a < -kPi) a += 2 * kPi;
+  return a;
+}
+
+void appendNumbers(std::string& out, const char* name, const double* v, int n, const char* fmt = "%.6g") {
+  char buf[40];
+  out += '(';
+  out += name;
+  for (int i = 0; i < n; ++i) {
+    const int k = std::snprintf(buf, sizeof buf, fmt, v[i]);
+    out += ' ';
+    out.append(buf, k > 0 ? static_cast<std::size_t>(k) : 0);
+  }
+  out += ')';
+}
+void appendNumber(std::string& out, const char* name, double v, const char* fmt = "%.6g") {
+  appendNumbers(out, name, &v, 1, fmt);
+}
+void appendInteger(std::string& out, const char* name, long long v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "(%s %lld)", name, v);
+  out += buf;
+}
+
+void buildState(int index, Robot& r, tCarElt* car, tSituation* s) {
+  const double track_pos = 2.0 * car->_trkPos.toMiddle / car->_trkPos.seg->width;
+  const double angle = normPi(RtTrackSideTgAngleL(&car->_trkPos) - car->_yaw);
+  const bool on_track = track_pos >= -1.0 && track_pos <= 1.0;
+  const int cell = on_track ? g_geometry.cellOf(car) : -1;
+  const Vec2 p{car->_pos_X, car->_pos_Y};
+
+  // SCR angles are clockwise from the car's axis (positive to the right); TORCS yaw is
+  // counter-clockwise, hence yaw - angle.
+  double track[kTrackSensors];
+  for (int i = 0; i < kTrackSensors; ++i)
+    track[i] =
+        cell >= 0 ? g_geometry.strip.castRay(p, car->_yaw - r.angles_deg[i] * kPi / 180.0, cell, kSensorRange)
+                  : -1.0;
+  double focus[kFocusSensors];
+  const bool focus_ok = cell >= 0 && std::fabs(r.last.focus_deg) <= 90.0;
+  for (int i = 0; i < kFocusSensors; ++i)
+    focus[i] = focus_ok ? g_geometry.strip.castRay(p, car->_yaw - (r.last.focus_deg + i - 2) * kPi / 180.0,
+                                                   cell, kSensorRange)
+                        : -1.0;
+
+  double opponents[kOpponentSensors];
+  for (double& o : opponents) o = kSensorRange;
+  for (int j = 0; j < s->_ncars; ++j) {
+    const tCarElt* o = s->cars[j];
+    if (o == car || (o->_state & RM_CAR_STATE_NO_SIMU)) continue;
+    const double dx = o->_pos_X - car->_pos_X, dy = o->_pos_Y - car->_pos_Y;
+    const double d = std::hypot(dx, dy);
+    if (d >= kSensorRange) continue;
+    const double cw_deg = -normPi(std::atan2(dy, dx) - car->_yaw) * 180.0 / kPi;  // clockwise
+    int sector = static_cast<int>(std::floor((cw_deg + 180.0) / 10.0));
+    sector = std::min(std::max(sector, 0), kOpponentSensors - 1);
+    opponents[sector] = std::min(opponents[sector], d);
+  }
+
+  if (r.prev_dist < 0) r.prev_dist = car->race.distFromStartLine;
+  double step = car->race.distFromStartLine - r.prev_dist;
+  r.prev_dist = car->race.distFromStartLine;
+  if (step > 100) step -= g_geometry.length;   // crossed the line backwards
+  if (step < -100) step += g_geometry.length;  // crossed the line forwards
+  r.dist_raced += step;
+
+  double wheels[4];
+  for (int i = 0; i < 4; ++i) wheels[i] = car->_wheelSpinVel(i);
+
+  std::string& out = r.out;
+  out.clear();
+  appendNumber(out, "angle", angle);
+  appendNumber(out, "curLapTime", car->_curLapTime);
+  appendNumber(out, "damage", car->_dammage);
+  appendNumber(out, "distFromStart", car->race.distFromStartLine);
+  appendNumber(out, "distRaced", r.dist_raced);
+  appendNumber(out, "fuel", car->_fuel);
+  appendInteger(out, "gear", car->_gear);
+  appendNumber(out, "lastLapTime", car->_lastLapTime);
+  appendNumbers(out, "opponents", opponents, kOpponentSensors);
+  appendInteger(out, "racePos", car->race.pos);
+  // Like the stock server: _enginerpm (rad/s) times 10, which existing clients' gear
+  // shifting is tuned to.
+  appendNumber(out, "rpm", car->_enginerpm * 10.0);
+  appendNumber(out, "speedX", car->_speed_x * 3.6);
+  appendNumber(out, "speedY", car->_speed_y * 3.6);
+  appendNumber(out, "speedZ", car->_speed_z * 3.6);
+  appendNumbers(out, "track", track, kTrackSensors);
+  appendNumber(out, "trackPos", track_pos);
+  appendNumbers(out, "wheelSpinVel", wheels, 4);
+  appendNumber(out, "z", car->_pos_Z - RtTrackHeightL(&car->_trkPos));
+  appendNumbers(out, "focus", focus, kFocusSensors);
+  appendInteger(out, "tick", static_cast<long long>(r.tick));
+  const double pose[3] = {car->_pos_X, car->_pos_Y, normPi(car->_yaw)};
+  appendNumbers(out, "pose", pose, 3, "%.9g");
+  if (out.size() > kMaxDatagram - 1) {
+    // Cannot happen with %.6g numbers (about 700 bytes); never send a datagram a stock
+    // client could not hold.
+    logLine("robot %d: state of %zu bytes exceeds %zu, truncated", index, out.size(), kMaxDatagram - 1);
+    out.resize(kMaxDatagram - 1);
+  }
+}
+
+void applyAction(tCarElt* car, const ScrAction& a) {
+  car->_steerCmd = static_cast<tdble>(a.steering);
+  car->_accelCmd = static_cast<tdble>(a.throttle);
+  car->_brakeCmd = static_cast<tdble>(a.brake);
+  car->_clutchCmd = static_cast<tdble>(a.clutch);
+  car->_gearCmd = a.gear;
+}
+
+// The race engine's global state, to steer what follows a race end (restart or quit).
+tRmInfo* raceEngine() {
+  void* sym = ::dlsym(RTLD_DEFAULT, "ReInfo");
+  return sym ? *static_cast<tRmInfo**>(sym) : nullptr;
+}
+
+// ---------------------------------------------------------------------------------------
+// Robot interface.
+
+void initTrack(int /*index*/, tTrack* track, void* /*carHandle*/, void** carParmHandle, tSituation* /*s*/) {
+  *carParmHandle = nullptr;     // the car's default setup
+  g_restart_requested = false;  // a new race begins
+  if (g_track != track) {
+    g_track = track;
+    g_geometry.build(track);
+  }
+}
+
+void newRace(int index, tCarElt* /*car*/, tSituation* /*s*/) {
+  Robot& r = g_robots[index];
+  const Params previous = g_params;
+  g_params = loadParams();
+  // After a restart the socket stays open, so that a client's immediate re-identification
+  // is not lost between two races.
+  const bool keep =
+      r.fd >= 0 && previous.base_port == g_params.base_port && previous.bind_address == g_params.bind_address;
+  const int fd = keep ? r.fd : -1;
+  if (!keep) closeSocket(r);
+  r = Robot{};
+  r.fd = fd;
+  if (r.fd < 0 && !openSocket(index, r)) return;  // the car brakes for the whole race (see drive)
+  logLine("robot %d: waiting for an SCR client on UDP port %d (%s mode)", index, g_params.base_port + index,
+          g_params.synchronous ? "sync" : "timed");
+  // Like the stock server, the race does not start before the client has identified.
+  char buf[kMaxDatagram + 1];
+  for (;;) {
+    std::size_t len = 0;
+    sockaddr_in from{};
+    bool truncated = false;
+    const Received got = receive(r, 3600.0, buf, len, from, truncated);
+    if (got == Received::Error) {
+      logLine("robot %d: receive failed while waiting for a client: %s", index, std::strerror(errno));
+      closeSocket(r);
+      return;
+    }
+    if (got == Received::Datagram && !truncated && looksLikeInit(buf)) {
+      identify(index, r, buf, from);
+      return;
+    }
+  }
+}
+
+void drive(int index, tCarElt* car, tSituation* s) {
+  Robot& r = g_robots[index];
+  ++r.tick;
+  if (g_restart_requested || r.fd < 0 || !r.has_client) {
+    applyAction(car, safeAction(r.last));
+    return;
+  }
+  buildState(index, r, car, s);
+
+  char buf[kMaxDatagram + 1];
+  std::size_t len = 0;
+  sockaddr_in from{};
+  bool truncated = false;
+  // Datagrams already waiting answer earlier states (late actions) or are repeated
+  // handshakes: take them before sending this tick's state, so that a late action is never
+  // mistaken for the answer to this one (the stock server's lag that never recovers).
+  while (receive(r, 0.0, buf, len, from, truncated) == Received::Datagram) {
+    if (!truncated && looksLikeInit(buf)) {
+      identify(index, r, buf, from);
+    } else if (!g_params.synchronous) {
+      ScrAction a;
+      if (!truncated && rcbc::torcs::parseAction(std::string_view(buf, len), a)) r.last = a;
+    }
+  }
+
+  sendText(index, r, r.out.c_str(), r.out.size());
+  const double timeout = g_params.synchronous ? g_params.sync_timeout_s : g_params.timed_timeout_s;
+  ScrAction action = r.last;
+  bool got_action = false;
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    const double left =
+        timeout - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const Received got = receive(r, std::max(left, 0.0), buf, len, from, truncated);
+    if (got == Received::Nothing) break;
+    if (got == Received::Error) {
+      if (r.socket_errors++ < 5) logLine("robot %d: receive failed: %s", index, std::strerror(errno));
+      break;
+    }
+    if (!truncated && looksLikeInit(buf)) {
+      // A client (re)connecting mid-race: answer and give it the current state.
+      identify(index, r, buf, from);
+      sendText(index, r, r.out.c_str(), r.out.size());
+      continue;
+    }
+    ScrAction a;
+    const rcbc::torcs::ScrParseStatus st =
+        truncated ? rcbc::torcs::ScrParseStatus{false, "datagram too long", kMaxDatagram}
+                  : rcbc::torcs::parseAction(std::string_view(buf, len), a);
+    if (st) {
+      action = a;
+    } else {
+      action = safeAction(r.last);
+      if (r.rejected++ < 10 || g_params.verbose)
+        logLine("robot %d: action rejected (%s), braking instead; %llu so far", index, st.message.c_str(),
+                static_cast<unsigned long long>(r.rejected));
+    }
+    got_action = true;
+    break;
+  }
+  if (!got_action) {
+    ++r.timeouts;
+    // Sync mode: the client is gone or stuck, so brake. Timed mode: reuse, as stock.
+    if (g_params.synchronous) action = safeAction(r.last);
+    if (g_params.verbose || r.timeouts <= 3)
+      logLine("robot %d: no action within %.3f s (tick %llu)", index, timeout,
+              static_cast<unsigned long long>(r.tick));
+  }
+  r.last = action;
+  applyAction(car, action);
+  if (action.meta == 1) {
+    // Ending the race makes the race engine clean up (rbShutdown sends ***restart***) and
+    // run the next race of the event, which rbShutdown arranges to be the same race.
+    g_restart_requested = true;
+    s->_raceState = RM_RACE_ENDED;
+  }
+}
+
+void endRace(int /*index*/, tCarElt* /*car*/, tSituation* /*s*/) {}
+
+void shutdownRobot(int index) {
+  Robot& r = g_robots[index];
+  tRmInfo* re = raceEngine();
+  const int races = re && re->params ? GfParmGetEltNb(re->params, RM_SECT_RACES) : 0;
+  const bool restart = g_restart_requested && re && re->results && races >= 2;
+  if (re && re->results && races >= 1) {
+    // The race XML lists the race twice: setting "current race" to the one before the
+    // last makes the engine run it again; setting it to the last ends the event.
+    GfParmSetNum(re->results, RE_SECT_CURRENT, RE_ATTR_CUR_RACE, nullptr,
+                 static_cast<tdble>(restart ? races - 1 : races));
+  }
+  sendText(index, r, restart ? "***restart***" : "***shutdown***");
+  const bool keep_socket = restart;
+  if (r.rejected || r.timeouts || r.socket_errors)
+    logLine("robot %d: %llu ticks, %llu actions rejected, %llu timeouts, %llu socket errors", index,
+            static_cast<unsigned long long>(r.tick), static_cast<unsigned long long>(r.rejected),
+            static_cast<unsigned long long>(r.timeouts), static_cast<unsigned long long>(r.socket_errors));
+  if (!keep_socket) closeSocket(r);
+}
+
+int pitCmd(int /*index*/, tCarElt* /*car*/, tSituation* /*s*/) { return ROB_PIT_IM; }
+
+int initFuncPt(int index, void* pt) {
+  auto* itf = static_cast<tRobotItf*>(pt);
+  itf->rbNewTrack = initTrack;
+  itf->rbNewRace = newRace;
+  itf->rbDrive = drive;
+  itf->rbPitCmd = pitCmd;
+  itf->rbEndRace = endRace;
+  itf->rbShutdown = shutdownRobot;
+  itf->index = index;
+  return 0;
+}
+
+}  // namespace
+
+// Module entry point: TORCS calls the function named like the module.
+extern "C" __attribute__((visibility("default"))) int rcbc_scr(tModInfo* modInfo) {
+  // The race engine unloads robot modules after every race; stay loaded, so the sockets
+  // kept open across a restart stay valid (and owned).
+  Dl_info self{};
+  if (::dladdr(reinterpret_cast<void*>(&initFuncPt), &self) && self.dli_fname)
+    ::dlopen(self.dli_fname, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+  std::memset(modInfo, 0, kMaxRobots * sizeof(tModInfo));
+  for (int i = 0; i < kMaxRobots; ++i) {
+    modInfo[i].name = strdup(kRobotNames[i]);
+    modInfo[i].desc = strdup("rcbc SCR server robot");
+    modInfo[i].fctInit = initFuncPt;
+    modInfo[i].gfId = ROB_IDENT;
+    modInfo[i].index = i;
+  }
+  return 0;
+}
