@@ -165,7 +165,9 @@ TEST(ScrCodec, UnbalancedParenthesesAndStrayTextAreErrors) {
   EXPECT_FALSE(parseState(full + "junk", s).ok);
   EXPECT_FALSE(parseState(full + "()", s).ok);
   EXPECT_FALSE(parseState("", s).ok);
-  EXPECT_FALSE(parseState(std::string("(angle 0.1\0)", 12), s).ok);
+  ScrParseStatus nul = parseState(withGroupReplaced(full, "angle", std::string("(angle 0.1\0 )", 13)), s);
+  EXPECT_FALSE(nul.ok);
+  EXPECT_NE(nul.message.find("'angle'"), std::string::npos) << nul.message;
   ScrParseStatus st = parseState(full + full, s);
   ASSERT_FALSE(st.ok);
   EXPECT_NE(st.message.find("duplicate group 'angle'"), std::string::npos) << st.message;

@@ -8,11 +8,12 @@
 namespace rcbc::torcs {
 namespace {
 
-bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\0'; }
+bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
 
-// Drops trailing whitespace and NUL bytes (the stock server sends strlen+1 bytes).
+// Drops trailing whitespace and NUL bytes (the stock server sends strlen+1 bytes). A NUL
+// anywhere else is not whitespace: it makes the token it sits in malformed.
 std::string_view trimTrailing(std::string_view s) {
-  while (!s.empty() && isSpace(s.back())) s.remove_suffix(1);
+  while (!s.empty() && (isSpace(s.back()) || s.back() == '\0')) s.remove_suffix(1);
   return s;
 }
 
