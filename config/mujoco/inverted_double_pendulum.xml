@@ -9,7 +9,11 @@
      per step. -->
 <mujoco model="inverted_double_pendulum">
   <compiler angle="degree" inertiafromgeom="true"/>
-  <option timestep="0.01" integrator="RK4" gravity="1e-5 0 -9.81"/>
+  <!-- No geom can collide (contype = conaffinity = 0), so skipping collision detection
+       changes nothing but saves about a quarter of each mj_step. -->
+  <option timestep="0.01" integrator="RK4" gravity="1e-5 0 -9.81">
+    <flag contact="disable"/>
+  </option>
   <size nstack="3000"/>
   <default>
     <joint damping="0.05"/>

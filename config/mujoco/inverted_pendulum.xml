@@ -7,7 +7,11 @@
      ctrl clipped to [-3, 3]. Timestep 0.02 s with RK4; the env applies it 2 times per step. -->
 <mujoco model="inverted_pendulum">
   <compiler angle="degree" inertiafromgeom="true"/>
-  <option timestep="0.02" integrator="RK4" gravity="0 0 -9.81"/>
+  <!-- No geom can collide (contype = conaffinity = 0), so skipping collision detection
+       changes nothing but saves about a quarter of each mj_step. -->
+  <option timestep="0.02" integrator="RK4" gravity="0 0 -9.81">
+    <flag contact="disable"/>
+  </option>
   <size nstack="3000"/>
   <default>
     <joint armature="0" damping="1" limited="true"/>

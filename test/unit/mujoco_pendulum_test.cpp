@@ -429,6 +429,41 @@ TEST(MujocoPendulum, SameSeedSameTrajectory) {
   EXPECT_EQ(from_d, reference);
 }
 
+// Drives the double pendulum's cart into the slider limit from a state next to it; returns the
+// observations and how many steps had a constraint force.
+std::vector<double> pushIntoLimit(InvertedDoublePendulumEnv& env, double x0, int& limit_steps) {
+  Step s;
+  env.resetToState(vec({x0, 0.02, -0.01}), vec({2.0 * x0, 0.0, 0.0}), s);
+  std::vector<double> trace;
+  while (!s.done()) {
+    env.step(vec({x0 > 0 ? 1.0 : -1.0}), s);
+    if (s.observation[8] != 0.0) ++limit_steps;
+    trace.insert(trace.end(), s.observation.data(), s.observation.data() + s.observation.size());
+  }
+  return trace;
+}
+
+TEST(MujocoPendulum, FreshAndReusedEnvsAgree) {
+  // reset() restores only the inputs of MuJoCo's step (not the whole mjData): an env with a
+  // history, including slider-limit hits whose solver warm start carries over between steps,
+  // must continue exactly like a fresh one.
+  InvertedDoublePendulumEnv used(kDoubleXml);
+  int limit_steps = 0;
+  rollout(used, 77, 10);
+  for (double x0 : {0.9, -0.95, 0.97}) pushIntoLimit(used, x0, limit_steps);
+  ASSERT_GT(limit_steps, 3);
+  for (double x0 : {0.995, -0.993, 0.93}) {  // the first two start inside the limit margin
+    InvertedDoublePendulumEnv fresh(kDoubleXml);
+    int fresh_limit_steps = 0;
+    EXPECT_EQ(pushIntoLimit(used, x0, limit_steps), pushIntoLimit(fresh, x0, fresh_limit_steps));
+    EXPECT_GT(fresh_limit_steps, 0);
+  }
+  for (std::uint64_t seed : {100, 101, 102}) {
+    InvertedDoublePendulumEnv fresh(kDoubleXml);
+    EXPECT_EQ(rollout(used, seed, 3), rollout(fresh, seed, 3));
+  }
+}
+
 TEST(MujocoPendulum, ActionIsClippedToCtrlRange) {
   InvertedDoublePendulumEnv a(kDoubleXml), b(kDoubleXml);
   Rng ra(1), rb(1);

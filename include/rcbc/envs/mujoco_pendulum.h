@@ -102,6 +102,7 @@ class MujocoPendulumEnv : public Env {
   mjData_* d_ = nullptr;
 
  private:
+  void resetData();  // back to qpos0, zero velocity, time, controls and warnings
   void finishReset(Step& step);
   void writeMetrics(Step& step) const;
 

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -93,6 +94,7 @@ MujocoPendulumEnv::MujocoPendulumEnv(std::string name, std::shared_ptr<const Muj
                 ", na = " + std::to_string(m_->na));
   }
   if (m_->actuator_trntype[0] != mjTRN_JOINT) rejectModel("the actuator must drive a joint");
+  if (m_->nmocap != 0) rejectModel("mocap bodies are not supported");
   d_ = mj_makeData(m_);
   if (d_ == nullptr) rejectModel("mj_makeData failed (out of memory?)");
 }
@@ -136,8 +138,24 @@ Eigen::VectorXd MujocoPendulumEnv::qvel() const {
   return Eigen::Map<const Eigen::VectorXd>(d_->qvel, m_->nv);
 }
 
+void MujocoPendulumEnv::resetData() {
+  // What mj_resetData leaves in the inputs mj_forward and mj_step read. mj_resetData itself
+  // clears the whole arena (about 3 MB here): that memset cost more than a 6-step episode.
+  // The test FreshAndReusedEnvsAgree checks that no history survives this.
+  d_->time = 0;
+  mju_copy(d_->qpos, m_->qpos0, m_->nq);
+  mju_zero(d_->qvel, m_->nv);
+  mju_zero(d_->qacc, m_->nv);
+  mju_zero(d_->qacc_warmstart, m_->nv);
+  mju_zero(d_->qfrc_applied, m_->nv);
+  mju_zero(d_->xfrc_applied, 6 * m_->nbody);
+  mju_zero(d_->ctrl, m_->nu);
+  mju_zero(d_->userdata, m_->nuserdata);
+  std::memset(d_->warning, 0, sizeof(d_->warning));
+}
+
 void MujocoPendulumEnv::reset(Rng& rng, Step& step) {
-  mj_resetData(m_, d_);
+  resetData();
   addResetNoise(rng);
   finishReset(step);
 }
@@ -150,7 +168,7 @@ void MujocoPendulumEnv::resetToState(const Eigen::VectorXd& qpos, const Eigen::V
   if (!qpos.allFinite() || !qvel.allFinite()) {
     throw std::invalid_argument(name_ + ": resetToState needs finite qpos and qvel");
   }
-  mj_resetData(m_, d_);
+  resetData();
   Eigen::Map<Eigen::VectorXd>(d_->qpos, m_->nq) = qpos;
   Eigen::Map<Eigen::VectorXd>(d_->qvel, m_->nv) = qvel;
   finishReset(step);
