@@ -1,6 +1,10 @@
 // Raw env steps per second of the MuJoCo pendulums on one core: physics plus observation,
 // reward and termination, random actions uniform over the ctrl range, resets included.
+// Prints wall-clock and thread-CPU-time rates: on a shared machine the CPU-time figure is the
+// one-core rate without the time other processes took.
 // Usage: mujoco_steps [steps per env, default 200000]
+#include <time.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +13,12 @@
 #include "rcbc/envs/mujoco_pendulum.h"
 
 namespace {
+
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
 
 template <class E>
 void run(E& env, long steps) {
@@ -21,6 +31,7 @@ void run(E& env, long steps) {
   double sum_reward = 0;
   env.reset(rng, s);
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = threadCpuSeconds();
   for (long i = 0; i < steps; ++i) {
     action[0] = u(rng);
     env.step(action, s);
@@ -30,12 +41,13 @@ void run(E& env, long steps) {
       ++episodes;
     }
   }
+  const double cpu = threadCpuSeconds() - cpu_start;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf(
-      "%-26s %9.0f env steps/s  (%ld steps in %.3f s, %d mj_steps each, %ld episodes, %ld diverged, "
-      "mean reward %.3f)\n",
-      env.name().c_str(), steps / seconds, steps, seconds, env.frameSkip(), episodes, env.divergenceCount(),
-      sum_reward / steps);
+      "%-26s %8.0f env steps/s wall, %8.0f per CPU second  (%ld steps in %.2f s, %d mj_steps each, "
+      "%ld episodes, %ld diverged, mean reward %.3f)\n",
+      env.name().c_str(), steps / seconds, steps / cpu, steps, seconds, env.frameSkip(), episodes,
+      env.divergenceCount(), sum_reward / steps);
 }
 
 }  // namespace
