@@ -1,0 +1,106 @@
+#pragma once
+// TORCS through SCR as an rcbc::envs::Env (gym_torcs conventions, SI units).
+//
+// Observation (29 values, each scaled to be O(1); the same scales gym_torcs uses):
+//   [0]      angle / pi                       car heading vs track axis, in [-1, 1]
+//   [1..19]  track edges / 200 m              19 range finders, in [0, 1]; -0.005 (= -1 m) off track
+//   [20]     trackPos                         0 on the axis, +1 left edge, -1 right edge (|.|>1 off track)
+//   [21..23] speedX, speedY, speedZ / 83.33 m/s   (= km/h / 300, as gym_torcs)
+//   [24..27] wheel spin velocity / 100 rad/s  FL FR RL RR
+//   [28]     rpm / 10000                      SCR "rpm" (the stock server's engine rad/s x 10)
+// torcsObservation() is the one implementation; demonstration code (vehicle/state from bags)
+// must build observations with it too.
+//
+// Action (3 values): [steering in [-1, 1] (+1 full left, 1 = 0.366519 rad at the wheels),
+//   throttle in [0, 1], brake in [0, 1]]. Values outside the box are clamped (a Gaussian
+//   policy samples beyond it); a non-finite value throws std::invalid_argument. Separate
+//   throttle and brake (not one combined axis) because demonstrations from the expert and
+//   from people use both pedals independently (trail braking), and behaviour cloning must be
+//   able to represent that.
+// Gear: shifted automatically inside the env from the state's gear and SCR rpm, with the
+//   thresholds of the SCR championship's sample driver (up at 5000/6000/6000/6500/7000, down
+//   at 2500/3000/3000/3500/3500 for gears 2..6); clutch 0 (TORCS's simulated clutch copes).
+// Reward (m/s, per 20 ms control step): v*cos(angle) - |v*sin(angle)| - v*|trackPos| with
+//   v = speedX in m/s (gym_torcs' DDPG variant, there in km/h); -1 instead whenever the
+//   damage grew during the step (as gym_torcs does: it replaces, it does not add).
+// Episode end:
+//   terminated: off track (|trackPos| > 1), running backwards (cos(angle) < 0), or no
+//     progress (v*cos(angle) < 5 km/h once more than no_progress_grace_steps have passed,
+//     gym_torcs' 500-step rule);
+//   truncated: max_laps completed laps, max_steps steps, or the server ended the race
+//     (***shutdown***) or restarted it on its own.
+// Reset: the first reset performs the handshake; later ones send `meta 1`, wait for
+//   ***restart*** and identify again. When the server ended the race, did not confirm the
+//   restart, or reset_by_relaunch is set, the relaunch callback (TorcsLauncher) brings up a
+//   fresh server first. TORCS races are deterministic: reset() does not use the RNG.
+// Metrics per step: speed (m/s, speedX), steering (applied, after clamping), steering_change
+//   (|delta steering| vs the previous step; 0 on reset), track_position, distance_raced (m),
+//   laps_completed (in this episode), last_lap_time (s of the latest completed lap; 0 before).
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rcbc/envs/env.h"
+#include "rcbc/torcs/scr_client.h"
+
+namespace rcbc::envs {
+
+inline constexpr int kTorcsObservationSize = 29;
+inline constexpr int kTorcsActionSize = 3;
+
+// Writes the 29-value normalised observation of `state` into out[0..29).
+void torcsObservation(const torcs::ScrState& state, double* out);
+// The automatic gearbox: the gear to command given the current state.
+int torcsAutomaticGear(const torcs::ScrState& state);
+
+struct TorcsEnvConfig {
+  torcs::ScrClientConfig client;  // host, port, timeouts of the SCR link
+  int max_steps = 20000;          // truncate after this many steps (0: no limit)
+  int max_laps = 1;               // truncate after this many completed laps (0: no limit)
+  int no_progress_grace_steps = 500;
+  double min_progress_mps = 5.0 / 3.6;
+  double step_timeout_s = 10.0;    // total wait for the state after an action, then throw
+  double restart_timeout_s = 5.0;  // wait for ***restart*** after meta 1
+  bool reset_by_relaunch = false;  // relaunch the server for every episode instead of meta 1
+  // Brings a fresh server up on client.host:client.port (e.g. TorcsLauncher::relaunch).
+  // Needed after ***shutdown***; without it such a reset throws std::runtime_error.
+  std::function<void()> relaunch;
+};
+
+class TorcsEnv : public Env {
+ public:
+  explicit TorcsEnv(TorcsEnvConfig config);
+
+  Space observationSpace() const override;
+  Space actionSpace() const override;
+  std::vector<std::string> metricNames() const override;
+  void reset(Rng& rng, Step& step) override;
+  void step(const Eigen::VectorXd& action, Step& step) override;
+  std::string name() const override { return "torcs"; }
+
+  // The latest state (SI units), e.g. for logging or a scripted driver.
+  const torcs::ScrState& state() const { return state_; }
+  const torcs::ScrClient& client() const { return *client_; }
+  int stepsInEpisode() const { return steps_; }
+  int relaunches() const { return relaunches_; }
+
+ private:
+  void startEpisode();
+  void relaunchServer(const std::string& why);
+  void fill(Step& step) const;
+
+  TorcsEnvConfig config_;
+  std::unique_ptr<torcs::ScrClient> client_;
+  torcs::ScrState state_;
+  torcs::ScrAction action_;
+  bool ever_connected_ = false;
+  bool server_gone_ = false;  // ***shutdown*** seen: only a relaunch helps
+  int steps_ = 0;
+  int laps_ = 0;
+  int relaunches_ = 0;
+  double last_lap_time_ = 0.0;
+  double steering_ = 0.0, steering_change_ = 0.0;
+};
+
+}  // namespace rcbc::envs

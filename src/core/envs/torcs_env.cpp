@@ -1,0 +1,207 @@
+#include "rcbc/envs/torcs_env.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace rcbc::envs {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTrackScale_m = 200.0;
+constexpr double kSpeedScale_mps = 300.0 / 3.6;  // gym_torcs divides km/h by 300
+constexpr double kWheelSpinScale_rad_s = 100.0;
+constexpr double kRpmScale = 10000.0;
+
+enum Metric {
+  kSpeed,
+  kSteering,
+  kSteeringChange,
+  kTrackPosition,
+  kDistanceRaced,
+  kLaps,
+  kLastLapTime,
+  kNumMetrics
+};
+
+}  // namespace
+
+void torcsObservation(const torcs::ScrState& s, double* out) {
+  out[0] = s.angle_rad / kPi;
+  for (int i = 0; i < torcs::kScrTrackSensors; ++i) out[1 + i] = s.track_edges_m[i] / kTrackScale_m;
+  out[20] = s.track_position;
+  out[21] = s.speed_x_mps / kSpeedScale_mps;
+  out[22] = s.speed_y_mps / kSpeedScale_mps;
+  out[23] = s.speed_z_mps / kSpeedScale_mps;
+  for (int i = 0; i < torcs::kScrWheels; ++i) out[24 + i] = s.wheel_spin_rad_s[i] / kWheelSpinScale_rad_s;
+  out[28] = s.engine_rpm / kRpmScale;
+}
+
+int torcsAutomaticGear(const torcs::ScrState& s) {
+  // SCR championship sample driver (SimpleDriver): thresholds in SCR rpm, index gear-1.
+  static constexpr double kUp[6] = {5000, 6000, 6000, 6500, 7000, 0};
+  static constexpr double kDown[6] = {0, 2500, 3000, 3000, 3500, 3500};
+  const int gear = s.gear;
+  if (gear < 1) return 1;
+  if (gear > 6) return 6;
+  if (gear < 6 && s.engine_rpm >= kUp[gear - 1]) return gear + 1;
+  if (gear > 1 && s.engine_rpm <= kDown[gear - 1]) return gear - 1;
+  return gear;
+}
+
+TorcsEnv::TorcsEnv(TorcsEnvConfig config) : config_(std::move(config)) {
+  if (config_.max_steps < 0 || config_.max_laps < 0 || config_.no_progress_grace_steps < 0)
+    throw std::invalid_argument("TorcsEnv: max_steps, max_laps and no_progress_grace_steps must be >= 0");
+  if (!(config_.step_timeout_s > 0.0) || !(config_.restart_timeout_s > 0.0))
+    throw std::invalid_argument("TorcsEnv: step_timeout_s and restart_timeout_s must be > 0");
+  if (config_.reset_by_relaunch && !config_.relaunch)
+    throw std::invalid_argument("TorcsEnv: reset_by_relaunch needs a relaunch callback (TorcsLauncher)");
+  client_ = std::make_unique<torcs::ScrClient>(config_.client);
+}
+
+Space TorcsEnv::observationSpace() const {
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd lo = Eigen::VectorXd::Constant(kTorcsObservationSize, -inf);
+  Eigen::VectorXd hi = Eigen::VectorXd::Constant(kTorcsObservationSize, inf);
+  lo[0] = -1.0;
+  hi[0] = 1.0;
+  lo.segment(1, torcs::kScrTrackSensors).setConstant(-1.0 / kTrackScale_m);
+  hi.segment(1, torcs::kScrTrackSensors).setConstant(1.0);
+  lo[28] = 0.0;
+  return Space::box(lo, hi);
+}
+
+Space TorcsEnv::actionSpace() const {
+  return Space::box(Eigen::Vector3d(-1.0, 0.0, 0.0), Eigen::Vector3d(1.0, 1.0, 1.0));
+}
+
+std::vector<std::string> TorcsEnv::metricNames() const {
+  return {"speed",          "steering",       "steering_change", "track_position",
+          "distance_raced", "laps_completed", "last_lap_time"};
+}
+
+void TorcsEnv::relaunchServer(const std::string& why) {
+  if (!config_.relaunch)
+    throw std::runtime_error("TorcsEnv: " + why +
+                             " and no relaunch callback is set (give TorcsEnvConfig::relaunch, " +
+                             "e.g. from TorcsLauncher, or restart the server at " + config_.client.host +
+                             ":" + std::to_string(config_.client.port) + ")");
+  client_->close();
+  config_.relaunch();
+  ++relaunches_;
+  server_gone_ = false;
+}
+
+void TorcsEnv::startEpisode() {
+  if (!ever_connected_) {
+    ever_connected_ = true;
+  } else if (server_gone_) {
+    relaunchServer("the server ended the race (***shutdown***)");
+  } else if (config_.reset_by_relaunch) {
+    relaunchServer("reset_by_relaunch");
+  } else if (client_->connected() && !client_->requestRestart(config_.restart_timeout_s)) {
+    relaunchServer("the server did not confirm a restart (meta 1) within " +
+                   std::to_string(config_.restart_timeout_s) + " s");
+  }
+  client_->connect();
+  // The first state of the race: a stock server sends it once the handshake is done.
+  const auto event = client_->receive(state_, config_.step_timeout_s);
+  if (event != torcs::ScrClient::Event::State)
+    throw std::runtime_error(std::string("TorcsEnv: expected the first state from ") + config_.client.host +
+                             ":" + std::to_string(config_.client.port) + " after the handshake, got " +
+                             torcs::toString(event));
+}
+
+void TorcsEnv::reset(Rng& /*rng*/, Step& step) {
+  startEpisode();
+  steps_ = 0;
+  laps_ = 0;
+  last_lap_time_ = 0.0;
+  steering_ = 0.0;
+  steering_change_ = 0.0;
+  step.reward = 0.0;
+  step.terminated = step.truncated = step.diverged = false;
+  step.discrete_state = -1;
+  fill(step);
+}
+
+void TorcsEnv::fill(Step& step) const {
+  step.observation.resize(kTorcsObservationSize);
+  torcsObservation(state_, step.observation.data());
+  step.metrics.resize(kNumMetrics);
+  step.metrics[kSpeed] = state_.speed_x_mps;
+  step.metrics[kSteering] = steering_;
+  step.metrics[kSteeringChange] = steering_change_;
+  step.metrics[kTrackPosition] = state_.track_position;
+  step.metrics[kDistanceRaced] = state_.distance_raced_m;
+  step.metrics[kLaps] = laps_;
+  step.metrics[kLastLapTime] = last_lap_time_;
+}
+
+void TorcsEnv::step(const Eigen::VectorXd& action, Step& step) {
+  if (action.size() != kTorcsActionSize)
+    throw std::invalid_argument("TorcsEnv: action has " + std::to_string(action.size()) +
+                                " values, expected 3 (steering, throttle, brake)");
+  for (int i = 0; i < kTorcsActionSize; ++i)
+    if (!std::isfinite(action[i]))
+      throw std::invalid_argument("TorcsEnv: action[" + std::to_string(i) + "] (" +
+                                  (i == 0   ? "steering"
+                                   : i == 1 ? "throttle"
+                                            : "brake") +
+                                  ") is not finite");
+  if (!client_->connected() || server_gone_)
+    throw std::logic_error("TorcsEnv: step() before reset() or after the episode ended");
+
+  const double steering = std::clamp(action[0], -1.0, 1.0);
+  action_.steering = steering;
+  action_.throttle = std::clamp(action[1], 0.0, 1.0);
+  action_.brake = std::clamp(action[2], 0.0, 1.0);
+  action_.clutch = 0.0;
+  action_.gear = torcsAutomaticGear(state_);
+  action_.meta = 0;
+  steering_change_ = std::fabs(steering - steering_);
+  steering_ = steering;
+
+  const double prev_damage = state_.damage;
+  const double prev_lap_time = state_.current_lap_time_s;
+  client_->sendAction(action_);
+  auto event = client_->receive(state_, config_.step_timeout_s);
+  step.reward = 0.0;
+  step.terminated = step.truncated = step.diverged = false;
+  step.discrete_state = -1;
+  if (event == torcs::ScrClient::Event::Timeout)
+    throw std::runtime_error("TorcsEnv: no state from the SCR server at " + config_.client.host + ":" +
+                             std::to_string(config_.client.port) + " within " +
+                             std::to_string(config_.step_timeout_s) +
+                             " s of an action (TORCS stuck or gone?)");
+  if (event != torcs::ScrClient::Event::State) {
+    // The server ended (shutdown) or restarted the race by itself: the episode stops here,
+    // observed from the last state we have.
+    server_gone_ = event == torcs::ScrClient::Event::Shutdown;
+    step.truncated = true;
+    fill(step);
+    return;
+  }
+  ++steps_;
+  // A lap completes when the lap clock starts again and a lap time was recorded.
+  if (state_.current_lap_time_s + 1.0 < prev_lap_time && state_.last_lap_time_s > 0.0) {
+    ++laps_;
+    last_lap_time_ = state_.last_lap_time_s;
+  }
+
+  const double v = state_.speed_x_mps;
+  const double c = std::cos(state_.angle_rad);
+  step.reward = v * c - std::fabs(v * std::sin(state_.angle_rad)) - v * std::fabs(state_.track_position);
+  if (state_.damage > prev_damage) step.reward = -1.0;
+
+  const bool off_track = std::fabs(state_.track_position) > 1.0;
+  const bool backwards = c < 0.0;
+  const bool no_progress = steps_ > config_.no_progress_grace_steps && v * c < config_.min_progress_mps;
+  step.terminated = off_track || backwards || no_progress;
+  step.truncated = !step.terminated && ((config_.max_steps > 0 && steps_ >= config_.max_steps) ||
+                                        (config_.max_laps > 0 && laps_ >= config_.max_laps));
+  fill(step);
+}
+
+}  // namespace rcbc::envs
