@@ -156,7 +156,8 @@ class ActorCritic {
   double alpha_ = 1.0;
   // Scratch for the single-step and batch paths (mutable: const methods reuse the buffers).
   mutable nn::MlpCache<Scalar> actor_cache_, critic_cache_, bc_cache_;
-  mutable Mat scratch_input_, d_out_, d_bc_out_;
+  mutable Mat scratch_input_, d_out_, d_bc_out_, d_value_;
+  mutable Vec raw_scratch_;
   mutable Row row_a_, row_b_, row_c_, row_d_;
 };
 

@@ -14,24 +14,27 @@
 //  - Constraint value C = E_hat[Q] - R_hat, where E_hat[Q] is, by default (EpisodeReturn), the
 //    mean undiscounted return of the episodes finished in the iteration (= E[Q(s0, a0)] with
 //    gamma = 1, the quantity r_max is expressed in). CriticQ uses the mean over visited pairs of
-//    Q(s,a) = r + gamma * V(s') (discounted units: give r_max in the same units).
+//    lambda-return Q_hat(s,a) = A_GAE + V(s), the critic's TD(lambda) estimate of Q(s,a) (discounted
+//    units: give r_max in the same units).
 //  - Per-state constraint (Tabular / Network lambda): each visited pair of an episode finished
 //    in the iteration gets C(s,a) = G(episode) - R_hat, G the undiscounted return of its whole
 //    episode (past + future). This is "does passing through s lead to an episode meeting the
-//    bound", in the units of R_hat, without a discount mismatch. CriticQ uses r + gamma V(s').
+//    bound", in the units of R_hat, without a discount mismatch. CriticQ uses Q_hat(s,a) per pair.
 //    Tabular: C(s) is the mean over the iteration's pairs in s; states not visited keep lambda.
 //  - C is divided by a scale before the multiplier update (RMax: r_max; Threshold: |R_hat|;
 //    None: 1) so the multiplier learning rate is independent of the reward scale.
 //  - Model correction (Eq. 7, correction_checkpoint set): policy and critic start from the
 //    checkpoint, a frozen copy of the old critic gives Q_old(s,a) = r + gamma * V_old(s')
 //    (0 bootstrap on termination), R_hat(s,a) = alpha * Q_old(s,a) and the per-pair constraint
-//    is C(s,a) = Q_hat(s,a) - alpha * Q_old(s,a) with Q_hat = r + gamma * V(s') of the current
+//    is C(s,a) = Q_hat(s,a) - alpha * Q_old(s,a) with Q_hat = A_GAE + V(s) of the current
 //    critic (same discounted units as Q_old). The global C is the mean over visited pairs.
-//  - The multiplier is updated once per iteration, after the policy update, from the
-//    iteration's rollout (it uses no estimate when no episode finished: lambda unchanged).
+//  - The multiplier is updated once per iteration, from the iteration's rollout, BEFORE the
+//    policy update (so the update already uses the new weights). Without an estimate (no
+//    episode finished, EpisodeReturn) lambda is unchanged.
 // Constrain2 (Eq. 8): maximise the PPO objective subject to BC NLL <= epsilon. A multiplier
-// mu >= 0 (same LagrangeMultiplier, constraint epsilon - NLL) rises while the mean NLL of the
-// iteration exceeds epsilon; the loss uses the same bounded re-weighting as RCBC:
+// mu >= 0 (same LagrangeMultiplier, constraint epsilon - NLL, NLL the mean over the whole
+// demonstration set before the update) rises while NLL > epsilon; the loss uses the same
+// bounded re-weighting as RCBC:
 // 1/(mu+1) * PPO + mu/(mu+1) * NLL.
 // PPO+GAIL: a discriminator D(s,a) (MLP, logistic loss, demo = 1, policy = 0) trained each
 // iteration; learning reward = env reward + beta * -log(1 - D(s,a)).
@@ -106,8 +109,10 @@ struct RcbcConfig {
 struct GailConfig {
   double beta = 1.0;
   std::vector<int> hidden_sizes{64, 64};
-  double learning_rate = 3e-4;
-  int epochs = 1;  // passes over the rollout per iteration
+  // Calibrated on the unit tests' 1-D task: at 3e-4 and one pass the discriminator stays at
+  // chance level for 10 iterations.
+  double learning_rate = 1e-3;
+  int epochs = 5;  // passes over the rollout per iteration
   int minibatch_size = 64;
 };
 

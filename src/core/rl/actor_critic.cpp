@@ -1,0 +1,329 @@
+#include "rcbc/rl/actor_critic.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace rcbc::rl {
+
+namespace {
+
+std::string joinSizes(const std::vector<int>& sizes) {
+  std::string s;
+  for (std::size_t i = 0; i < sizes.size(); ++i) s += (i ? "," : "") + std::to_string(sizes[i]);
+  return s;
+}
+
+std::vector<int> parseSizes(const std::string& text, const std::string& where) {
+  std::vector<int> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      out.push_back(std::stoi(item));
+    } catch (const std::exception&) {
+      throw std::runtime_error("bad hidden_sizes '" + text + "'" + where);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+template <typename Scalar>
+ActorCritic<Scalar>::ActorCritic(const envs::Space& observation_space, const envs::Space& action_space,
+                                 const ActorCriticConfig& config, Rng& rng)
+    : observation_space_(observation_space), action_space_(action_space), config_(config) {
+  if (observation_space.kind != envs::Space::Kind::Box || observation_space.size <= 0) {
+    throw std::invalid_argument("ActorCritic: the observation space must be a non-empty Box");
+  }
+  if (action_space.size <= 0) throw std::invalid_argument("ActorCritic: the action space is empty");
+  if (action_space.kind == envs::Space::Kind::Box &&
+      (action_space.low.size() != action_space.size || action_space.high.size() != action_space.size)) {
+    throw std::invalid_argument("ActorCritic: Box action space bounds do not match its size");
+  }
+  std::vector<int> actor_sizes{inputSize()};
+  actor_sizes.insert(actor_sizes.end(), config.hidden_sizes.begin(), config.hidden_sizes.end());
+  std::vector<int> critic_sizes = actor_sizes;
+  actor_sizes.push_back(action_space.size);  // mean (Box) or logits (Discrete)
+  critic_sizes.push_back(1);
+  actor_ = nn::Mlp<Scalar>(actor_sizes, config.activation);
+  critic_ = nn::Mlp<Scalar>(critic_sizes, config.activation);
+  const int log_std_size = discrete() ? 0 : action_space.size;
+  critic_offset_ = actor_.numParameters() + log_std_size;
+  parameters_.resize(critic_offset_ + critic_.numParameters());
+  // SB3/CleanRL PPO initialisation: orthogonal, gain sqrt(2) hidden, 0.01 policy output, 1 value output.
+  actor_.initialize(parameters_.data(), rng, std::sqrt(2.0), 0.01);
+  parameters_.segment(actor_.numParameters(), log_std_size)
+      .setConstant(static_cast<Scalar>(config.initial_log_std));
+  critic_.initialize(parameters_.data() + critic_offset_, rng, std::sqrt(2.0), 1.0);
+  normalizer_ = nn::RunningNormalizer(observation_space.size, config.observation_clip);
+}
+
+template <typename Scalar>
+Eigen::Map<const typename ActorCritic<Scalar>::Vec> ActorCritic<Scalar>::logStd() const {
+  return Eigen::Map<const Vec>(parameters_.data() + actor_.numParameters(),
+                               discrete() ? 0 : action_space_.size);
+}
+
+template <typename Scalar>
+void ActorCritic<Scalar>::makeInputs(const Eigen::Ref<const Eigen::MatrixXd>& observations,
+                                     Mat& inputs) const {
+  makeInputs(observations, alpha_, inputs);
+}
+
+template <typename Scalar>
+void ActorCritic<Scalar>::makeInputs(const Eigen::Ref<const Eigen::MatrixXd>& observations, double alpha,
+                                     Mat& inputs) const {
+  if (observations.rows() != observationSize()) {
+    throw std::invalid_argument("ActorCritic: observation has " + std::to_string(observations.rows()) +
+                                " values, the policy expects " + std::to_string(observationSize()));
+  }
+  inputs.resize(inputSize(), observations.cols());
+  if (config_.normalize_observations) {
+    normalizer_.normalize(observations, inputs.topRows(observationSize()));
+  } else {
+    inputs.topRows(observationSize()) = observations.template cast<Scalar>();
+  }
+  if (config_.alpha_conditioned) inputs.row(observationSize()).setConstant(static_cast<Scalar>(alpha));
+}
+
+template <typename Scalar>
+void ActorCritic<Scalar>::act(const Eigen::Ref<const Mat>& input, Rng& rng, bool deterministic,
+                              Eigen::VectorXd& env_action, Eigen::Ref<Vec> raw_action, double& log_prob,
+                              double& value) const {
+  const Mat& out = actor_.forward(parameters_.data(), input, actor_cache_);
+  row_a_.resize(1);
+  if (discrete()) {
+    const int a = deterministic ? nn::Categorical<Scalar>::mode(out.col(0))
+                                : nn::Categorical<Scalar>::sample(out.col(0), rng);
+    raw_action[0] = static_cast<Scalar>(a);
+    row_b_.resize(1);
+    row_b_[0] = static_cast<Scalar>(a);
+    nn::Categorical<Scalar>::logProb(out, row_b_, row_a_);
+    env_action.resize(1);
+    env_action[0] = a;
+  } else {
+    if (deterministic) {
+      raw_action = out.col(0);
+    } else {
+      nn::DiagGaussian<Scalar>::sample(out.col(0), logStd(), rng, raw_action);
+    }
+    nn::DiagGaussian<Scalar>::logProb(out, logStd(), raw_action, row_a_);
+    env_action.resize(action_space_.size);
+    for (int i = 0; i < action_space_.size; ++i) {
+      env_action[i] =
+          std::min(std::max(static_cast<double>(raw_action[i]), action_space_.low[i]), action_space_.high[i]);
+    }
+  }
+  log_prob = static_cast<double>(row_a_[0]);
+  value =
+      static_cast<double>(critic_.forward(parameters_.data() + critic_offset_, input, critic_cache_)(0, 0));
+}
+
+template <typename Scalar>
+Eigen::VectorXd ActorCritic<Scalar>::actDeterministic(const Eigen::VectorXd& observation) const {
+  makeInputs(observation, scratch_input_);
+  raw_scratch_.resize(actionSize());
+  Eigen::VectorXd action;
+  double lp = 0, v = 0;
+  Rng unused(0);
+  act(scratch_input_, unused, true, action, raw_scratch_, lp, v);
+  return action;
+}
+
+template <typename Scalar>
+void ActorCritic<Scalar>::values(const Eigen::Ref<const Mat>& inputs, Row& out) const {
+  out = critic_.forward(parameters_.data() + critic_offset_, inputs, critic_cache_).row(0);
+}
+
+template <typename Scalar>
+double ActorCritic<Scalar>::value(const Eigen::Ref<const Mat>& input) const {
+  return static_cast<double>(
+      critic_.forward(parameters_.data() + critic_offset_, input, critic_cache_)(0, 0));
+}
+
+template <typename Scalar>
+void ActorCritic<Scalar>::logProbs(const Eigen::Ref<const Mat>& inputs, const Eigen::Ref<const Mat>& actions,
+                                   Row& out) const {
+  const Mat& o = actor_.forward(parameters_.data(), inputs, actor_cache_);
+  out.resize(inputs.cols());
+  if (discrete()) {
+    nn::Categorical<Scalar>::logProb(o, actions.row(0), out);
+  } else {
+    nn::DiagGaussian<Scalar>::logProb(o, logStd(), actions, out);
+  }
+}
+
+template <typename Scalar>
+LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, const BcBatch<Scalar>* bc,
+                                                const LossCoefficients& c, Vec& grad) const {
+  grad.setZero(numParameters());
+  LossReport report;
+  const Scalar* params = parameters_.data();
+  Scalar* g_actor = grad.data();
+  Eigen::Map<Vec> g_log_std(grad.data() + actor_.numParameters(), discrete() ? 0 : action_space_.size);
+  const auto log_std = logStd();
+  double total = 0.0;
+
+  if (ppo != nullptr && ppo->size() > 0) {
+    const int n = ppo->size();
+    const bool weighted = ppo->actor_weights.size() == n;
+    const Mat& out = actor_.forward(params, ppo->inputs, actor_cache_);
+    Row& logp = row_a_;
+    logp.resize(n);
+    if (discrete()) {
+      nn::Categorical<Scalar>::logProb(out, ppo->actions.row(0), logp);
+    } else {
+      nn::DiagGaussian<Scalar>::logProb(out, log_std, ppo->actions, logp);
+    }
+    Row& d_logp = row_b_;
+    d_logp.resize(n);
+    const double eps = c.clip_range;
+    double policy_loss = 0.0, weighted_loss = 0.0, kl = 0.0, clipped = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double log_ratio = static_cast<double>(logp[j]) - static_cast<double>(ppo->old_log_probs[j]);
+      const double r = std::exp(log_ratio);
+      const double a = ppo->advantages[j];
+      const double s1 = r * a;
+      const double s2 = std::min(std::max(r, 1.0 - eps), 1.0 + eps) * a;
+      const double w = weighted ? static_cast<double>(ppo->actor_weights[j]) : 1.0;
+      const double loss = -std::min(s1, s2);
+      policy_loss += loss;
+      weighted_loss += w * loss;
+      // d(-min(s1, s2))/dlogp: -r A where the unclipped term is the minimum, 0 where clipping binds.
+      d_logp[j] = static_cast<Scalar>(s1 <= s2 ? -w * r * a / n : 0.0);
+      kl += (r - 1.0) - log_ratio;
+      clipped += std::abs(r - 1.0) > eps ? 1.0 : 0.0;
+    }
+    report.policy_loss = policy_loss / n;
+    report.approx_kl = kl / n;
+    report.clip_fraction = clipped / n;
+    total += weighted_loss / n;
+
+    if (discrete()) {
+      Row& ent = row_c_;
+      ent.resize(n);
+      nn::Categorical<Scalar>::entropy(out, ent);
+      report.entropy = static_cast<double>(ent.sum()) / n;
+      total -= c.entropy_coef * report.entropy;
+      Row& d_ent = row_d_;
+      d_ent.setConstant(n, static_cast<Scalar>(-c.entropy_coef / n));
+      nn::Categorical<Scalar>::gradient(out, ppo->actions.row(0), d_logp, d_ent, d_out_);
+    } else {
+      report.entropy = static_cast<double>(nn::DiagGaussian<Scalar>::entropy(log_std));
+      total -= c.entropy_coef * report.entropy;
+      nn::DiagGaussian<Scalar>::logProbGradient(out, log_std, ppo->actions, d_logp, d_out_, g_log_std);
+      g_log_std.array() -= static_cast<Scalar>(c.entropy_coef);
+    }
+    actor_.backward(params, actor_cache_, d_out_, g_actor);
+
+    const Mat& v = critic_.forward(params + critic_offset_, ppo->inputs, critic_cache_);
+    d_value_.resize(1, n);
+    double value_loss = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double diff = static_cast<double>(v(0, j)) - static_cast<double>(ppo->returns[j]);
+      value_loss += diff * diff;
+      d_value_(0, j) = static_cast<Scalar>(2.0 * c.value_coef * diff / n);
+    }
+    report.value_loss = value_loss / n;
+    total += c.value_coef * report.value_loss;
+    critic_.backward(params + critic_offset_, critic_cache_, d_value_, grad.data() + critic_offset_);
+  }
+
+  if (bc != nullptr && bc->size() > 0) {
+    const int m = bc->size();
+    const bool weighted = bc->weights.size() == m;
+    const Mat& out = actor_.forward(params, bc->inputs, bc_cache_);
+    Row& logp = row_a_;
+    logp.resize(m);
+    if (discrete()) {
+      nn::Categorical<Scalar>::logProb(out, bc->actions.row(0), logp);
+    } else {
+      nn::DiagGaussian<Scalar>::logProb(out, log_std, bc->actions, logp);
+    }
+    Row& d_logp = row_b_;
+    d_logp.resize(m);
+    double nll = 0.0, weighted_nll = 0.0;
+    for (int j = 0; j < m; ++j) {
+      const double w = weighted ? static_cast<double>(bc->weights[j]) : 1.0;
+      nll -= logp[j];
+      weighted_nll -= w * logp[j];
+      d_logp[j] = static_cast<Scalar>(-w / m);
+    }
+    report.bc_nll = nll / m;
+    total += weighted_nll / m;
+    if (discrete()) {
+      row_d_.setZero(m);
+      nn::Categorical<Scalar>::gradient(out, bc->actions.row(0), d_logp, row_d_, d_bc_out_);
+    } else {
+      nn::DiagGaussian<Scalar>::logProbGradient(out, log_std, bc->actions, d_logp, d_bc_out_, g_log_std);
+    }
+    actor_.backward(params, bc_cache_, d_bc_out_, g_actor);
+  }
+  report.total = total;
+  return report;
+}
+
+template <typename Scalar>
+void ActorCritic<Scalar>::save(nn::Checkpoint& cp, const std::string& prefix) const {
+  cp.addTensor(prefix + "parameters", parameters_);
+  normalizer_.save(cp, prefix + "normalizer/");
+  cp.setMeta(prefix + "observation_size", std::to_string(observationSize()));
+  cp.setMeta(prefix + "action_kind", discrete() ? "discrete" : "box");
+  cp.setMeta(prefix + "action_size", std::to_string(action_space_.size));
+  if (!discrete()) {
+    cp.addTensor(prefix + "action_low", action_space_.low);
+    cp.addTensor(prefix + "action_high", action_space_.high);
+  }
+  cp.setMeta(prefix + "hidden_sizes", joinSizes(config_.hidden_sizes));
+  cp.setMeta(prefix + "activation", nn::toString(config_.activation));
+  cp.setMeta(prefix + "normalize_observations", config_.normalize_observations ? "true" : "false");
+  cp.setMeta(prefix + "alpha_conditioned", config_.alpha_conditioned ? "true" : "false");
+  cp.setMeta(prefix + "alpha", alpha_);
+}
+
+template <typename Scalar>
+ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const std::string& prefix) {
+  const std::string where = " in checkpoint '" + cp.path() + "'";
+  const int obs_size = static_cast<int>(cp.metaDouble(prefix + "observation_size"));
+  const int act_size = static_cast<int>(cp.metaDouble(prefix + "action_size"));
+  const std::string kind = cp.meta(prefix + "action_kind");
+  envs::Space obs = envs::Space::box(Eigen::VectorXd::Constant(obs_size, -INFINITY),
+                                     Eigen::VectorXd::Constant(obs_size, INFINITY));
+  envs::Space act;
+  if (kind == "discrete") {
+    act = envs::Space::discrete(act_size);
+  } else if (kind == "box") {
+    act = envs::Space::box(cp.tensor(prefix + "action_low", act_size, 1).matrix(),
+                           cp.tensor(prefix + "action_high", act_size, 1).matrix());
+  } else {
+    throw std::runtime_error("unknown action_kind '" + kind + "'" + where);
+  }
+  ActorCriticConfig config;
+  config.hidden_sizes = parseSizes(cp.meta(prefix + "hidden_sizes"), where);
+  try {
+    config.activation = nn::activationFromString(cp.meta(prefix + "activation"));
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what() + where);
+  }
+  config.normalize_observations = cp.meta(prefix + "normalize_observations") == "true";
+  config.alpha_conditioned = cp.meta(prefix + "alpha_conditioned") == "true";
+  Rng rng(0);
+  ActorCritic out(obs, act, config, rng);
+  const nn::Tensor& p = cp.tensor(prefix + "parameters", out.numParameters(), 1);
+  out.parameters_ = p.matrix().template cast<Scalar>();
+  out.normalizer_ = nn::RunningNormalizer::load(cp, prefix + "normalizer/");
+  if (out.normalizer_.size() != obs_size) {
+    throw std::runtime_error("normaliser size " + std::to_string(out.normalizer_.size()) +
+                             " != observation size " + std::to_string(obs_size) + where);
+  }
+  out.config_.observation_clip = out.normalizer_.clip();
+  out.alpha_ = cp.metaDouble(prefix + "alpha");
+  return out;
+}
+
+template class ActorCritic<float>;
+template class ActorCritic<double>;
+
+}  // namespace rcbc::rl

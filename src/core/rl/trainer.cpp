@@ -1,0 +1,807 @@
+#include "rcbc/rl/trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "rcbc/nn/adam.h"
+#include "rcbc/nn/checkpoint.h"
+#include "rcbc/rl/rollout_buffer.h"
+
+namespace rcbc::rl {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double softplus(double z) { return z > 0 ? z + std::log1p(std::exp(-z)) : std::log1p(std::exp(z)); }
+double sigmoid(double z) {
+  if (z >= 0) return 1.0 / (1.0 + std::exp(-z));
+  const double e = std::exp(z);
+  return e / (1.0 + e);
+}
+
+// Uniform index in [0, n) from the engine (portable, unlike std::uniform_int_distribution).
+int uniformIndex(Rng& rng, int n) { return static_cast<int>(rng() % static_cast<std::uint64_t>(n)); }
+
+void shuffle(std::vector<int>& v, Rng& rng) {
+  for (int i = static_cast<int>(v.size()) - 1; i > 0; --i) std::swap(v[i], v[uniformIndex(rng, i + 1)]);
+}
+
+std::string observationKey(const Eigen::VectorXd& obs) {
+  return std::string(reinterpret_cast<const char*>(obs.data()), obs.size() * sizeof(double));
+}
+
+bool sameSpace(const envs::Space& a, const envs::Space& b) {
+  if (a.kind != b.kind || a.size != b.size) return false;
+  if (a.kind == envs::Space::Kind::Box) {
+    return a.low.size() == b.low.size() && (a.low.array() == b.low.array()).all() &&
+           (a.high.array() == b.high.array()).all();
+  }
+  return true;
+}
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+template <typename E>
+E parseEnum(const std::string& name, std::initializer_list<std::pair<const char*, E>> choices,
+            const char* what) {
+  std::string list;
+  for (const auto& [n, e] : choices) {
+    if (name == n) return e;
+    list += (list.empty() ? "" : ", ") + std::string(n);
+  }
+  throw std::invalid_argument(std::string("unknown ") + what + " '" + name + "' (choose " + list + ")");
+}
+
+}  // namespace
+
+Algorithm algorithmFromString(const std::string& name) {
+  return parseEnum<Algorithm>(name,
+                              {{"ppo", Algorithm::Ppo},
+                               {"ppo_rs", Algorithm::PpoRs},
+                               {"ppo_gail", Algorithm::PpoGail},
+                               {"rcbc", Algorithm::Rcbc},
+                               {"constrain2", Algorithm::Constrain2}},
+                              "algorithm");
+}
+std::string toString(Algorithm a) {
+  switch (a) {
+    case Algorithm::Ppo:
+      return "ppo";
+    case Algorithm::PpoRs:
+      return "ppo_rs";
+    case Algorithm::PpoGail:
+      return "ppo_gail";
+    case Algorithm::Rcbc:
+      return "rcbc";
+    case Algorithm::Constrain2:
+      return "constrain2";
+  }
+  return "ppo";
+}
+ConstraintEstimate constraintEstimateFromString(const std::string& name) {
+  return parseEnum<ConstraintEstimate>(
+      name,
+      {{"episode_return", ConstraintEstimate::EpisodeReturn}, {"critic_q", ConstraintEstimate::CriticQ}},
+      "constraint estimate");
+}
+std::string toString(ConstraintEstimate e) {
+  return e == ConstraintEstimate::CriticQ ? "critic_q" : "episode_return";
+}
+MultiplierKind multiplierKindFromString(const std::string& name) {
+  return parseEnum<MultiplierKind>(name,
+                                   {{"global", MultiplierKind::Global},
+                                    {"tabular", MultiplierKind::Tabular},
+                                    {"network", MultiplierKind::Network}},
+                                   "multiplier kind");
+}
+std::string toString(MultiplierKind k) {
+  return k == MultiplierKind::Tabular ? "tabular" : (k == MultiplierKind::Network ? "network" : "global");
+}
+ConstraintNormalization constraintNormalizationFromString(const std::string& name) {
+  return parseEnum<ConstraintNormalization>(name,
+                                            {{"none", ConstraintNormalization::None},
+                                             {"threshold", ConstraintNormalization::Threshold},
+                                             {"r_max", ConstraintNormalization::RMax}},
+                                            "constraint normalization");
+}
+std::string toString(ConstraintNormalization n) {
+  return n == ConstraintNormalization::None
+             ? "none"
+             : (n == ConstraintNormalization::Threshold ? "threshold" : "r_max");
+}
+
+double EvaluationResult::meanReturn() const {
+  if (returns.empty()) return kNaN;
+  double s = 0;
+  for (double r : returns) s += r;
+  return s / static_cast<double>(returns.size());
+}
+
+EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episodes, std::uint64_t seed,
+                                int max_steps) {
+  EvaluationResult result;
+  result.metric_names = env.metricNames();
+  const std::size_t n_metrics = result.metric_names.size();
+  envs::Step step;
+  Eigen::MatrixXf input;
+  Eigen::VectorXf raw(policy.actionSize());
+  Eigen::VectorXd action;
+  for (int e = 0; e < episodes; ++e) {
+    Rng rng(deriveSeed(seed, static_cast<std::uint64_t>(e)));
+    env.reset(rng, step);
+    std::vector<int> path{step.discrete_state};
+    std::vector<double> metric_sum(n_metrics, 0.0);
+    double ret = 0.0;
+    int length = 0;
+    while (true) {
+      policy.makeInputs(step.observation, input);
+      double lp = 0, v = 0;
+      policy.act(input, rng, true, action, raw, lp, v);
+      env.step(action, step);
+      ret += step.reward;
+      ++length;
+      path.push_back(step.discrete_state);
+      for (std::size_t k = 0; k < n_metrics && k < step.metrics.size(); ++k) metric_sum[k] += step.metrics[k];
+      if (step.diverged) ++result.divergences;
+      if (step.done() || (max_steps > 0 && length >= max_steps)) break;
+    }
+    for (double& m : metric_sum) m /= length;
+    result.returns.push_back(ret);
+    result.lengths.push_back(length);
+    result.metric_means.push_back(std::move(metric_sum));
+    result.paths.push_back(std::move(path));
+  }
+  return result;
+}
+
+struct Trainer::Impl {
+  Rng env_rng, policy_rng, batch_rng;
+  double alpha = 0.8;
+  envs::Step step;
+  bool need_reset = true;
+  long long episode_id = 0;
+  double episode_return = 0.0;
+  int episode_length = 0;
+  RolloutBuffer buffer;
+  nn::Adam<float> adam;
+  Eigen::VectorXf grad;
+  PpoBatch<float> mb;
+  BcBatch<float> bc;
+  Eigen::MatrixXf step_input;
+  Eigen::VectorXf raw_action;
+  Eigen::VectorXd env_action;
+  std::vector<int> perm;
+
+  // Demonstrations.
+  Eigen::MatrixXf demo_actions;  // action x D (float)
+  Eigen::MatrixXf demo_inputs;   // refreshed every iteration (normaliser moves)
+  std::vector<int> demo_states;  // discrete states of demo pairs (Tabular), -1 unknown
+  Eigen::VectorXf demo_lambda;   // lambda(s_demo) this iteration
+  std::unordered_map<std::string, int> observation_states;  // Tabular: observation -> discrete state
+
+  // Model correction.
+  std::unique_ptr<Policy> old_policy;
+  Eigen::MatrixXf old_input;
+  Eigen::RowVectorXf q_old;
+
+  // Network lambda(s) = softplus(net(normalised s)).
+  nn::Mlp<float> lambda_net;
+  Eigen::VectorXf lambda_params, lambda_grad;
+  nn::Adam<float> lambda_adam;
+  nn::MlpCache<float> lambda_cache;
+  Eigen::VectorXf pair_lambda;  // lambda(s_t) this iteration
+
+  // GAIL discriminator on (normalised s, action features).
+  nn::Mlp<float> disc;
+  Eigen::VectorXf disc_params, disc_grad;
+  nn::Adam<float> disc_adam;
+  nn::MlpCache<float> disc_cache;
+  Eigen::MatrixXf disc_policy, disc_demo, disc_mb, disc_d;
+
+  int actionFeatures(const Policy& p) const { return p.discrete() ? p.actionSpace().size : p.actionSize(); }
+  // Discriminator features of one pair: normalised observation rows of `input` and the action
+  // (clipped to the Box, one-hot for Discrete).
+  void discFeatures(const Policy& p, const Eigen::Ref<const Eigen::MatrixXf>& inputs,
+                    const Eigen::Ref<const Eigen::MatrixXf>& actions, Eigen::MatrixXf& out) const {
+    const int obs = p.observationSize();
+    out.setZero(obs + actionFeatures(p), inputs.cols());
+    out.topRows(obs) = inputs.topRows(obs);
+    const auto& space = p.actionSpace();
+    for (Eigen::Index j = 0; j < inputs.cols(); ++j) {
+      if (p.discrete()) {
+        out(obs + static_cast<int>(actions(0, j)), j) = 1.0f;
+      } else {
+        for (int i = 0; i < space.size; ++i) {
+          out(obs + i, j) = static_cast<float>(
+              std::min(std::max(static_cast<double>(actions(i, j)), space.low[i]), space.high[i]));
+        }
+      }
+    }
+  }
+  double lambdaNetAt(const Eigen::Ref<const Eigen::MatrixXf>& normalised_obs) {
+    const auto& z = lambda_net.forward(lambda_params.data(), normalised_obs, lambda_cache);
+    return softplus(z(0, 0));
+  }
+};
+
+Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
+                 const data::DemonstrationDataset* demonstrations)
+    : env_(env), config_(config), demonstrations_(demonstrations), impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  const auto& ppo = config_.ppo;
+  if (ppo.steps_per_iteration <= 0 || ppo.minibatch_size <= 0 || ppo.epochs <= 0) {
+    throw std::invalid_argument("Trainer: steps_per_iteration, minibatch_size and epochs must be positive");
+  }
+  if (!(ppo.gamma >= 0 && ppo.gamma <= 1) || !(ppo.gae_lambda >= 0 && ppo.gae_lambda <= 1)) {
+    throw std::invalid_argument("Trainer: gamma and gae_lambda must lie in [0, 1]");
+  }
+  const Algorithm alg = config_.algorithm;
+  const bool needs_demos =
+      alg == Algorithm::Rcbc || alg == Algorithm::Constrain2 || alg == Algorithm::PpoGail;
+  if (needs_demos && (demonstrations == nullptr || demonstrations->empty())) {
+    throw std::invalid_argument("Trainer: algorithm " + toString(alg) +
+                                " needs a non-empty demonstration dataset");
+  }
+  if (alg == Algorithm::PpoRs && !config_.reward_shaping) {
+    throw std::invalid_argument("Trainer: ppo_rs needs TrainerConfig::reward_shaping");
+  }
+  const envs::Space obs_space = env.observationSpace();
+  const envs::Space act_space = env.actionSpace();
+  m.env_rng.seed(deriveSeed(config_.seed, 1));
+  m.policy_rng.seed(deriveSeed(config_.seed, 2));
+  m.batch_rng.seed(deriveSeed(config_.seed, 4));
+  Rng init_rng(deriveSeed(config_.seed, 3));
+
+  if (alg == Algorithm::Rcbc && !config_.rcbc.correction_checkpoint.empty()) {
+    const nn::Checkpoint cp = nn::Checkpoint::load(config_.rcbc.correction_checkpoint);
+    policy_ = Policy::load(cp);
+    if (!sameSpace(policy_.actionSpace(), act_space) || policy_.observationSize() != obs_space.size) {
+      throw std::invalid_argument("Trainer: correction checkpoint '" + config_.rcbc.correction_checkpoint +
+                                  "' was trained for other observation/action spaces than env " + env.name());
+    }
+    policy_ = Policy(obs_space, act_space, policy_.config(), init_rng);  // real observation space
+    const Policy loaded = Policy::load(cp);
+    policy_.parameters() = loaded.parameters();
+    policy_.normalizer() = loaded.normalizer();
+    config_.policy = policy_.config();
+    m.old_policy = std::make_unique<Policy>(policy_);
+  } else {
+    policy_ = Policy(obs_space, act_space, config_.policy, init_rng);
+  }
+  m.alpha = config_.rcbc.alpha;
+  policy_.setAlpha(m.alpha);
+
+  if (demonstrations != nullptr && !demonstrations->empty()) {
+    if (demonstrations->observationSize() != obs_space.size ||
+        demonstrations->actionSize() != act_space.vectorSize()) {
+      throw std::invalid_argument("Trainer: demonstrations have observation/action sizes " +
+                                  std::to_string(demonstrations->observationSize()) + "/" +
+                                  std::to_string(demonstrations->actionSize()) + ", env " + env.name() +
+                                  " has " + std::to_string(obs_space.size) + "/" +
+                                  std::to_string(act_space.vectorSize()));
+    }
+    m.demo_actions = demonstrations->actions().cast<float>();
+    if (act_space.kind == envs::Space::Kind::Discrete) {
+      for (Eigen::Index j = 0; j < m.demo_actions.cols(); ++j) {
+        const float a = m.demo_actions(0, j);
+        if (a < 0 || a >= static_cast<float>(act_space.size) || a != std::floor(a)) {
+          throw std::invalid_argument("Trainer: demonstration " + std::to_string(j) + " has action " +
+                                      std::to_string(a) + ", not an index of env " + env.name() + "'s " +
+                                      std::to_string(act_space.size) + " actions");
+        }
+      }
+    }
+    m.demo_states.assign(demonstrations->size(), -1);
+  }
+
+  const int lambda_states = config_.rcbc.multiplier == MultiplierKind::Tabular ? env.numDiscreteStates() : 1;
+  if (alg == Algorithm::Rcbc && config_.rcbc.multiplier == MultiplierKind::Tabular && lambda_states <= 0) {
+    throw std::invalid_argument("Trainer: a tabular lambda needs a discrete env; " + env.name() +
+                                " reports no discrete states (use multiplier: network)");
+  }
+  if (alg == Algorithm::Constrain2) {
+    multiplier_ = LagrangeMultiplier(1, config_.constrain2.multiplier);
+  } else {
+    multiplier_ = LagrangeMultiplier(std::max(1, lambda_states), config_.rcbc.lagrange);
+  }
+  if (alg == Algorithm::Rcbc && config_.rcbc.multiplier == MultiplierKind::Network) {
+    std::vector<int> sizes{obs_space.size};
+    sizes.insert(sizes.end(), config_.rcbc.multiplier_hidden.begin(), config_.rcbc.multiplier_hidden.end());
+    sizes.push_back(1);
+    m.lambda_net = nn::Mlp<float>(sizes, nn::Activation::Tanh);
+    m.lambda_params.resize(m.lambda_net.numParameters());
+    Rng lambda_rng(deriveSeed(config_.seed, 6));
+    m.lambda_net.initialize(m.lambda_params.data(), lambda_rng, std::sqrt(2.0), 0.01);
+    // Output bias = softplus^-1(initial), so lambda(s) starts near the initial value everywhere.
+    const double l0 = std::max(1e-3, config_.rcbc.lagrange.initial);
+    m.lambda_params[m.lambda_params.size() - 1] = static_cast<float>(l0 + std::log(-std::expm1(-l0)));
+    nn::AdamConfig acfg;
+    acfg.learning_rate = config_.rcbc.multiplier_learning_rate;
+    m.lambda_adam = nn::Adam<float>(m.lambda_net.numParameters(), acfg);
+  }
+  if (alg == Algorithm::PpoGail) {
+    std::vector<int> sizes{obs_space.size + m.actionFeatures(policy_)};
+    sizes.insert(sizes.end(), config_.gail.hidden_sizes.begin(), config_.gail.hidden_sizes.end());
+    sizes.push_back(1);
+    m.disc = nn::Mlp<float>(sizes, nn::Activation::Tanh);
+    m.disc_params.resize(m.disc.numParameters());
+    Rng disc_rng(deriveSeed(config_.seed, 5));
+    m.disc.initialize(m.disc_params.data(), disc_rng, std::sqrt(2.0), 1.0);
+    nn::AdamConfig acfg;
+    acfg.learning_rate = config_.gail.learning_rate;
+    m.disc_adam = nn::Adam<float>(m.disc.numParameters(), acfg);
+  }
+
+  nn::AdamConfig adam_cfg;
+  adam_cfg.learning_rate = ppo.learning_rate;
+  m.adam = nn::Adam<float>(policy_.numParameters(), adam_cfg);
+  m.grad.resize(policy_.numParameters());
+  m.buffer.reset(policy_.inputSize(), policy_.actionSize(), ppo.steps_per_iteration);
+  m.raw_action.resize(policy_.actionSize());
+  m.perm.resize(ppo.steps_per_iteration);
+}
+
+Trainer::~Trainer() = default;
+
+void Trainer::setAlpha(double alpha) {
+  if (!std::isfinite(alpha) || alpha < 0.0) {
+    throw std::invalid_argument("Trainer::setAlpha: alpha must be finite and >= 0, got " +
+                                std::to_string(alpha));
+  }
+  impl_->alpha = alpha;
+  policy_.setAlpha(alpha);
+}
+double Trainer::alpha() const { return impl_->alpha; }
+double Trainer::threshold() const { return impl_->alpha * config_.rcbc.r_max; }
+
+double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const {
+  if (config_.algorithm == Algorithm::Rcbc && config_.rcbc.multiplier == MultiplierKind::Network) {
+    Eigen::MatrixXf in(policy_.observationSize(), 1);
+    policy_.normalizer().normalize(observation, in);
+    return impl_->lambdaNetAt(in);
+  }
+  if (multiplier_.numStates() > 1)
+    return discrete_state >= 0 ? multiplier_.value(discrete_state) : multiplier_.config().initial;
+  return multiplier_.value();
+}
+
+EvaluationResult Trainer::evaluate(envs::Env& env, int episodes, std::uint64_t seed, int max_steps) {
+  if (&env == &env_) impl_->need_reset = true;
+  return evaluatePolicy(policy_, env, episodes, seed, max_steps);
+}
+
+IterationStats Trainer::iterate() {
+  Impl& m = *impl_;
+  const PpoConfig& ppo = config_.ppo;
+  const RcbcConfig& rc = config_.rcbc;
+  const Algorithm alg = config_.algorithm;
+  const bool rcbc = alg == Algorithm::Rcbc;
+  const bool tabular = rcbc && rc.multiplier == MultiplierKind::Tabular;
+  const bool network = rcbc && rc.multiplier == MultiplierKind::Network;
+  const bool correcting = rcbc && m.old_policy != nullptr;
+  const int obs_size = policy_.observationSize();
+  RolloutBuffer& buf = m.buffer;
+  const int T = ppo.steps_per_iteration;
+  IterationStats stats;
+  stats.iteration = ++iteration_;
+  stats.metric_names = env_.metricNames();
+  stats.metric_means.assign(stats.metric_names.size(), 0.0);
+  stats.alpha = m.alpha;
+  const auto t_collect = Clock::now();
+
+  // ---- Collection -------------------------------------------------------------------------
+  std::vector<double> finished_returns;
+  std::vector<int> finished_lengths;
+  std::unordered_map<long long, double> finished_by_id;
+  if (correcting) m.q_old.resize(T);
+  buf.size = 0;
+  for (int t = 0; t < T; ++t) {
+    if (m.need_reset) {
+      env_.reset(m.env_rng, m.step);
+      m.need_reset = false;
+      m.episode_return = 0.0;
+      m.episode_length = 0;
+      ++m.episode_id;
+    }
+    if (policy_.config().normalize_observations) policy_.normalizer().update(m.step.observation);
+    if (tabular && m.step.discrete_state >= 0) {
+      m.observation_states.emplace(observationKey(m.step.observation), m.step.discrete_state);
+    }
+    policy_.makeInputs(m.step.observation, m.step_input);
+    double log_prob = 0.0, value = 0.0;
+    policy_.act(m.step_input, m.policy_rng, false, m.env_action, m.raw_action, log_prob, value);
+    buf.inputs.col(t) = m.step_input.col(0);
+    buf.actions.col(t) = m.raw_action;
+    buf.log_probs[t] = static_cast<float>(log_prob);
+    buf.values[t] = static_cast<float>(value);
+    buf.discrete_states[t] = m.step.discrete_state;
+    buf.episode_ids[t] = m.episode_id;
+    if (correcting) {
+      // Q_old(s,a) = r + gamma V_old(s'): the old critic with the old (frozen) normaliser.
+      m.old_policy->makeInputs(m.step.observation, m.old_input);
+    }
+
+    env_.step(m.env_action, m.step);
+    ++m.episode_length;
+    const double reward = m.step.reward;
+    double learning_reward = reward;
+    if (alg == Algorithm::PpoRs) learning_reward += config_.reward_shaping(m.step);
+    buf.rewards[t] = static_cast<float>(learning_reward);
+    buf.env_rewards[t] = static_cast<float>(reward);
+    m.episode_return += reward;
+    for (std::size_t k = 0; k < stats.metric_means.size() && k < m.step.metrics.size(); ++k) {
+      stats.metric_means[k] += m.step.metrics[k];
+    }
+    if (m.step.diverged) ++stats.divergences;
+    const bool terminated = m.step.terminated || m.step.diverged;
+    const bool truncated =
+        !terminated &&
+        (m.step.truncated || (ppo.max_episode_steps > 0 && m.episode_length >= ppo.max_episode_steps));
+    buf.terminated[t] = terminated;
+    buf.truncated[t] = truncated;
+    buf.next_values[t] = 0.0f;
+    if (truncated) {
+      policy_.makeInputs(m.step.observation, m.step_input);
+      buf.next_values[t] = static_cast<float>(policy_.value(m.step_input));
+    }
+    if (correcting) {
+      double v_next = 0.0;
+      if (!terminated) {
+        m.old_policy->makeInputs(m.step.observation, m.old_input);
+        v_next = m.old_policy->value(m.old_input);
+      }
+      m.q_old[t] = static_cast<float>(reward + ppo.gamma * v_next);
+    }
+    buf.size = t + 1;
+    if (terminated || truncated) {
+      finished_returns.push_back(m.episode_return);
+      finished_lengths.push_back(m.episode_length);
+      finished_by_id[m.episode_id] = m.episode_return;
+      m.need_reset = true;
+    }
+  }
+  // Bootstrap values of non-final steps.
+  for (int t = 0; t < T; ++t) {
+    if (buf.episodeEnds(t)) continue;
+    if (t + 1 < T) {
+      buf.next_values[t] = buf.values[t + 1];
+    } else {
+      policy_.makeInputs(m.step.observation, m.step_input);
+      buf.next_values[t] = static_cast<float>(policy_.value(m.step_input));
+    }
+  }
+  env_steps_ += T;
+  for (double& v : stats.metric_means) v /= T;
+  stats.env_steps = env_steps_;
+  stats.episodes = static_cast<int>(finished_returns.size());
+  stats.mean_episode_return = kNaN;
+  stats.mean_episode_length = kNaN;
+  if (!finished_returns.empty()) {
+    double s = 0, l = 0;
+    for (std::size_t i = 0; i < finished_returns.size(); ++i) {
+      s += finished_returns[i];
+      l += finished_lengths[i];
+    }
+    stats.mean_episode_return = s / finished_returns.size();
+    stats.mean_episode_length = l / finished_returns.size();
+  }
+  stats.collect_seconds = secondsSince(t_collect);
+  const auto t_update = Clock::now();
+
+  // Demonstration inputs with the current normaliser and alpha.
+  const bool use_demos = demonstrations_ != nullptr && !demonstrations_->empty();
+  if (use_demos) policy_.makeInputs(demonstrations_->observations(), m.alpha, m.demo_inputs);
+  const int D = use_demos ? demonstrations_->size() : 0;
+
+  // ---- GAIL: discriminator update and learning reward -------------------------------------
+  if (alg == Algorithm::PpoGail) {
+    m.discFeatures(policy_, buf.inputs.leftCols(T), buf.actions.leftCols(T), m.disc_policy);
+    m.discFeatures(policy_, m.demo_inputs, m.demo_actions, m.disc_demo);
+    const int mbs = std::min(config_.gail.minibatch_size, T);
+    double loss_sum = 0.0;
+    int loss_count = 0;
+    for (int epoch = 0; epoch < config_.gail.epochs; ++epoch) {
+      for (int i = 0; i < T; ++i) m.perm[i] = i;
+      shuffle(m.perm, m.batch_rng);
+      for (int start = 0; start + mbs <= T; start += mbs) {
+        const int features = static_cast<int>(m.disc_policy.rows());
+        m.disc_mb.resize(features, 2 * mbs);
+        for (int k = 0; k < mbs; ++k) {
+          m.disc_mb.col(k) = m.disc_policy.col(m.perm[start + k]);
+          m.disc_mb.col(mbs + k) = m.disc_demo.col(uniformIndex(m.batch_rng, D));
+        }
+        const auto& z = m.disc.forward(m.disc_params.data(), m.disc_mb, m.disc_cache);
+        m.disc_d.resize(1, 2 * mbs);
+        double loss = 0.0;
+        for (int k = 0; k < 2 * mbs; ++k) {
+          const double zk = z(0, k);
+          const bool demo = k >= mbs;  // label 1 for demonstrations
+          loss += demo ? softplus(-zk) : softplus(zk);
+          m.disc_d(0, k) = static_cast<float>((sigmoid(zk) - (demo ? 1.0 : 0.0)) / mbs);
+        }
+        loss_sum += loss / mbs;
+        ++loss_count;
+        m.disc_grad.setZero(m.disc.numParameters());
+        m.disc.backward(m.disc_params.data(), m.disc_cache, m.disc_d, m.disc_grad.data());
+        m.disc_adam.step(m.disc_params, m.disc_grad);
+      }
+    }
+    stats.discriminator_loss = loss_count ? loss_sum / loss_count : kNaN;
+    const auto& z = m.disc.forward(m.disc_params.data(), m.disc_policy, m.disc_cache);
+    for (int t = 0; t < T; ++t) {
+      buf.rewards[t] = static_cast<float>(buf.env_rewards[t] + config_.gail.beta * softplus(z(0, t)));
+    }
+  }
+
+  buf.computeAdvantages(ppo.gamma, ppo.gae_lambda);
+
+  // ---- Reward constraint and multiplier update --------------------------------------------
+  // Global estimate (always reported); per-pair estimates for state-dependent multipliers.
+  stats.threshold = threshold();
+  stats.constraint = kNaN;
+  std::vector<double> pair_c(T, kNaN);  // per-pair C (NaN: no estimate)
+  double scale = 1.0;
+  if (correcting) {
+    double c_sum = 0.0, q_old_sum = 0.0;
+    for (int t = 0; t < T; ++t) {
+      pair_c[t] = buf.returns[t] - m.alpha * m.q_old[t];
+      c_sum += pair_c[t];
+      q_old_sum += m.q_old[t];
+    }
+    stats.constraint = c_sum / T;
+    stats.threshold = m.alpha * q_old_sum / T;
+  } else if (rc.estimate == ConstraintEstimate::CriticQ) {
+    double q_sum = 0.0;
+    for (int t = 0; t < T; ++t) {
+      pair_c[t] = buf.returns[t] - stats.threshold;
+      q_sum += buf.returns[t];
+    }
+    stats.constraint = q_sum / T - stats.threshold;
+  } else {
+    if (!finished_returns.empty()) stats.constraint = stats.mean_episode_return - stats.threshold;
+    for (int t = 0; t < T; ++t) {
+      const auto it = finished_by_id.find(buf.episode_ids[t]);
+      if (it != finished_by_id.end()) pair_c[t] = it->second - stats.threshold;
+    }
+  }
+  if (rc.normalization == ConstraintNormalization::RMax) scale = std::abs(rc.r_max);
+  if (rc.normalization == ConstraintNormalization::Threshold) scale = std::abs(stats.threshold);
+  if (!(scale > 1e-12)) scale = 1.0;
+
+  if (rcbc) {
+    if (tabular) {
+      std::vector<double> c_sum(multiplier_.numStates(), 0.0);
+      std::vector<int> count(multiplier_.numStates(), 0);
+      for (int t = 0; t < T; ++t) {
+        const int s = buf.discrete_states[t];
+        if (s < 0 || s >= multiplier_.numStates() || !std::isfinite(pair_c[t])) continue;
+        c_sum[s] += pair_c[t];
+        ++count[s];
+      }
+      for (int s = 0; s < multiplier_.numStates(); ++s) {
+        if (count[s] > 0) c_sum[s] /= count[s] * scale;
+      }
+      multiplier_.update(c_sum, count);
+    } else if (network) {
+      // Minimise mean_t lambda(s_t) * C_t / scale over the pairs with an estimate.
+      std::vector<int> idx;
+      for (int t = 0; t < T; ++t) {
+        if (std::isfinite(pair_c[t])) idx.push_back(t);
+      }
+      if (!idx.empty()) {
+        Eigen::MatrixXf in(obs_size, idx.size());
+        for (std::size_t k = 0; k < idx.size(); ++k) in.col(k) = buf.inputs.col(idx[k]).head(obs_size);
+        Eigen::MatrixXf dz(1, idx.size());
+        for (int epoch = 0; epoch < rc.multiplier_epochs; ++epoch) {
+          const auto& z = m.lambda_net.forward(m.lambda_params.data(), in, m.lambda_cache);
+          for (std::size_t k = 0; k < idx.size(); ++k) {
+            dz(0, k) = static_cast<float>(sigmoid(z(0, k)) * pair_c[idx[k]] / (scale * idx.size()));
+          }
+          m.lambda_grad.setZero(m.lambda_net.numParameters());
+          m.lambda_net.backward(m.lambda_params.data(), m.lambda_cache, dz, m.lambda_grad.data());
+          m.lambda_adam.step(m.lambda_params, m.lambda_grad);
+        }
+      }
+    } else if (std::isfinite(stats.constraint)) {
+      multiplier_.update(stats.constraint / scale);
+    }
+  } else if (alg == Algorithm::Constrain2) {
+    Eigen::RowVectorXf lp;
+    policy_.logProbs(m.demo_inputs, m.demo_actions, lp);
+    const double nll = -static_cast<double>(lp.mean());
+    multiplier_.update(config_.constrain2.epsilon - nll);
+  }
+
+  // Per-pair multiplier values for this update.
+  m.pair_lambda.resize(T);
+  if (use_demos) m.demo_lambda.resize(D);
+  if (network) {
+    Eigen::MatrixXf in = buf.inputs.topRows(obs_size);
+    const auto& z = m.lambda_net.forward(m.lambda_params.data(), in, m.lambda_cache);
+    for (int t = 0; t < T; ++t) m.pair_lambda[t] = static_cast<float>(softplus(z(0, t)));
+    if (use_demos) {
+      Eigen::MatrixXf din = m.demo_inputs.topRows(obs_size);
+      const auto& zd = m.lambda_net.forward(m.lambda_params.data(), din, m.lambda_cache);
+      for (int j = 0; j < D; ++j) m.demo_lambda[j] = static_cast<float>(softplus(zd(0, j)));
+    }
+  } else if (tabular) {
+    for (int t = 0; t < T; ++t) {
+      const int s = buf.discrete_states[t];
+      m.pair_lambda[t] = static_cast<float>(s >= 0 ? multiplier_.value(s) : multiplier_.config().initial);
+    }
+    const auto& obs = demonstrations_->observations();
+    for (int j = 0; j < D; ++j) {
+      if (m.demo_states[j] < 0) {
+        const auto it = m.observation_states.find(observationKey(obs.col(j)));
+        if (it != m.observation_states.end()) m.demo_states[j] = it->second;
+      }
+      // A demonstrated state never visited carries no constraint information: initial lambda.
+      m.demo_lambda[j] = static_cast<float>(m.demo_states[j] >= 0 ? multiplier_.value(m.demo_states[j])
+                                                                  : multiplier_.config().initial);
+    }
+  } else {
+    m.pair_lambda.setConstant(static_cast<float>(multiplier_.value()));
+    if (use_demos) m.demo_lambda.setConstant(static_cast<float>(multiplier_.value()));
+  }
+  stats.lambda = (rcbc || alg == Algorithm::Constrain2) ? static_cast<double>(m.pair_lambda.mean()) : 0.0;
+
+  // ---- PPO epochs over minibatches (with BC minibatches alongside) -------------------------
+  const bool with_bc = (rcbc || alg == Algorithm::Constrain2) && use_demos;
+  const int bc_size =
+      alg == Algorithm::Constrain2 ? config_.constrain2.bc_minibatch_size : rc.bc_minibatch_size;
+  LossCoefficients coef;
+  coef.clip_range = ppo.clip_range;
+  coef.value_coef = ppo.value_coef;
+  coef.entropy_coef = ppo.entropy_coef;
+  const int mbs = std::min(ppo.minibatch_size, T);
+  double sum_policy = 0, sum_value = 0, sum_entropy = 0, sum_bc = 0, sum_kl = 0, sum_clip = 0;
+  int batches = 0;
+  for (int epoch = 0; epoch < ppo.epochs; ++epoch) {
+    for (int i = 0; i < T; ++i) m.perm[i] = i;
+    shuffle(m.perm, m.batch_rng);
+    for (int start = 0; start < T; start += mbs) {
+      const int n = std::min(mbs, T - start);
+      PpoBatch<float>& b = m.mb;
+      b.inputs.resize(policy_.inputSize(), n);
+      b.actions.resize(policy_.actionSize(), n);
+      b.old_log_probs.resize(n);
+      b.advantages.resize(n);
+      b.returns.resize(n);
+      for (int k = 0; k < n; ++k) {
+        const int t = m.perm[start + k];
+        b.inputs.col(k) = buf.inputs.col(t);
+        b.actions.col(k) = buf.actions.col(t);
+        b.old_log_probs[k] = buf.log_probs[t];
+        b.advantages[k] = buf.advantages[t];
+        b.returns[k] = buf.returns[t];
+      }
+      if (ppo.normalize_advantages && n > 1) {
+        const double mean = b.advantages.mean();
+        const double var = (b.advantages.array() - static_cast<float>(mean)).square().sum() / (n - 1);
+        b.advantages =
+            ((b.advantages.array() - static_cast<float>(mean)) / static_cast<float>(std::sqrt(var) + 1e-8))
+                .matrix();
+      }
+      if (rcbc) {
+        b.actor_weights.resize(n);
+        for (int k = 0; k < n; ++k) {
+          const float l = m.pair_lambda[m.perm[start + k]];
+          b.actor_weights[k] = l / (l + 1.0f);
+        }
+      } else if (alg == Algorithm::Constrain2) {
+        const float mu = static_cast<float>(multiplier_.value());
+        b.actor_weights.setConstant(n, 1.0f / (mu + 1.0f));
+      } else {
+        b.actor_weights.resize(0);
+      }
+      if (with_bc) {
+        BcBatch<float>& c = m.bc;
+        c.inputs.resize(policy_.inputSize(), bc_size);
+        c.actions.resize(policy_.actionSize(), bc_size);
+        c.weights.resize(bc_size);
+        for (int k = 0; k < bc_size; ++k) {
+          const int j = uniformIndex(m.batch_rng, D);
+          c.inputs.col(k) = m.demo_inputs.col(j);
+          c.actions.col(k) = m.demo_actions.col(j);
+          const float l = m.demo_lambda[j];
+          c.weights[k] = rcbc ? 1.0f / (l + 1.0f) : l / (l + 1.0f);
+        }
+      }
+      const LossReport r = policy_.lossAndGradient(&b, with_bc ? &m.bc : nullptr, coef, m.grad);
+      nn::clipGradientNorm<float>(m.grad, ppo.max_grad_norm);
+      m.adam.step(policy_.parameters(), m.grad);
+      sum_policy += r.policy_loss;
+      sum_value += r.value_loss;
+      sum_entropy += r.entropy;
+      sum_bc += r.bc_nll;
+      sum_kl += r.approx_kl;
+      sum_clip += r.clip_fraction;
+      ++batches;
+    }
+  }
+  stats.policy_loss = sum_policy / batches;
+  stats.value_loss = sum_value / batches;
+  stats.entropy = sum_entropy / batches;
+  stats.bc_loss = with_bc ? sum_bc / batches : kNaN;
+  if (!with_bc && use_demos) {
+    Eigen::RowVectorXf lp;
+    policy_.logProbs(m.demo_inputs, m.demo_actions, lp);
+    stats.bc_loss = -static_cast<double>(lp.mean());
+  }
+  stats.approx_kl = sum_kl / batches;
+  stats.clip_fraction = sum_clip / batches;
+  stats.update_seconds = secondsSince(t_update);
+  const double wall = stats.collect_seconds + stats.update_seconds;
+  stats.steps_per_second = wall > 0 ? T / wall : 0.0;
+  return stats;
+}
+
+void Trainer::save(const std::string& path, const std::map<std::string, std::string>& extra_metadata) const {
+  const Impl& m = *impl_;
+  nn::Checkpoint cp;
+  policy_.save(cp, "policy/");
+  multiplier_.save(cp, "multiplier/");
+  if (m.lambda_params.size() > 0) cp.addTensor("lambda_network/parameters", m.lambda_params);
+  cp.addTensor("adam/m", m.adam.firstMoment());
+  cp.addTensor("adam/v", m.adam.secondMoment());
+  cp.addScalar("adam/t", static_cast<double>(m.adam.stepCount()));
+  if (m.disc_params.size() > 0) cp.addTensor("discriminator/parameters", m.disc_params);
+  cp.setMeta("algorithm", toString(config_.algorithm));
+  cp.setMeta("env", env_.name());
+  cp.setMeta("alpha", m.alpha);
+  cp.setMeta("r_max", config_.rcbc.r_max);
+  cp.setMeta("threshold", threshold());
+  cp.setMeta("alpha_conditioned", policy_.config().alpha_conditioned ? "true" : "false");
+  cp.setMeta("multiplier_kind", toString(config_.rcbc.multiplier));
+  cp.setMeta("seed", std::to_string(config_.seed));
+  cp.setMeta("iteration", std::to_string(iteration_));
+  cp.setMeta("env_steps", std::to_string(env_steps_));
+  cp.setMeta("observation_size", std::to_string(policy_.observationSize()));
+  cp.setMeta("action_size", std::to_string(policy_.actionSpace().size));
+  cp.setMeta("action_kind", policy_.discrete() ? "discrete" : "box");
+  for (const auto& [k, v] : extra_metadata) cp.setMeta(k, v);
+  cp.save(path);
+}
+
+void Trainer::load(const std::string& path) {
+  Impl& m = *impl_;
+  const nn::Checkpoint cp = nn::Checkpoint::load(path);
+  const Policy loaded = Policy::load(cp, "policy/");
+  if (loaded.numParameters() != policy_.numParameters() ||
+      !sameSpace(loaded.actionSpace(), policy_.actionSpace()) ||
+      loaded.observationSize() != policy_.observationSize() || loaded.inputSize() != policy_.inputSize()) {
+    throw std::runtime_error("checkpoint '" + path + "': policy does not match this trainer (env " +
+                             env_.name() + ", " + std::to_string(policy_.numParameters()) + " parameters)");
+  }
+  policy_.parameters() = loaded.parameters();
+  policy_.normalizer() = loaded.normalizer();
+  if (cp.hasTensor("multiplier/lambda") && cp.tensor("multiplier/lambda").rows == multiplier_.numStates()) {
+    multiplier_.load(cp, "multiplier/");
+  }
+  if (m.lambda_params.size() > 0 && cp.hasTensor("lambda_network/parameters")) {
+    m.lambda_params =
+        cp.tensor("lambda_network/parameters", m.lambda_params.size(), 1).matrix().cast<float>();
+  }
+  if (m.disc_params.size() > 0 && cp.hasTensor("discriminator/parameters")) {
+    m.disc_params = cp.tensor("discriminator/parameters", m.disc_params.size(), 1).matrix().cast<float>();
+  }
+  if (cp.hasTensor("adam/m")) {
+    const auto n = policy_.numParameters();
+    m.adam.setState(static_cast<long long>(cp.scalar("adam/t")),
+                    cp.tensor("adam/m", n, 1).matrix().cast<float>(),
+                    cp.tensor("adam/v", n, 1).matrix().cast<float>());
+  }
+  setAlpha(cp.metaDouble("alpha"));
+  iteration_ = static_cast<int>(cp.metaDouble("iteration"));
+  env_steps_ = static_cast<long long>(cp.metaDouble("env_steps"));
+  m.need_reset = true;
+}
+
+}  // namespace rcbc::rl

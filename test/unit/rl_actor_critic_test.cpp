@@ -1,0 +1,168 @@
+// Finite-difference checks (double) of the full PPO + value + entropy + weighted BC loss, for
+// Gaussian and categorical policies; acting, checkpoint round trip and mismatch errors.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "rcbc/nn/distributions.h"
+#include "rcbc/rl/actor_critic.h"
+
+using rcbc::rl::ActorCritic;
+using rcbc::rl::ActorCriticConfig;
+
+namespace {
+
+double relativeError(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return (a - b).norm() / std::max(1e-12, a.norm() + b.norm());
+}
+
+rcbc::envs::Space box(int n, double lo, double hi) {
+  return rcbc::envs::Space::box(Eigen::VectorXd::Constant(n, lo), Eigen::VectorXd::Constant(n, hi));
+}
+
+void randomize(Eigen::MatrixXd& m, rcbc::Rng& rng, double scale = 1.0) {
+  for (int i = 0; i < m.size(); ++i) m.data()[i] = scale * rcbc::nn::standardNormal(rng);
+}
+
+void checkLossGradient(bool discrete, bool alpha_conditioned) {
+  rcbc::Rng rng(17);
+  const int obs = 3, n = 6, m = 5;
+  const auto act_space = discrete ? rcbc::envs::Space::discrete(4) : box(2, -1, 1);
+  ActorCriticConfig cfg;
+  cfg.hidden_sizes = {8, 7};
+  cfg.initial_log_std = -0.3;
+  cfg.alpha_conditioned = alpha_conditioned;
+  ActorCritic<double> ac(box(obs, -10, 10), act_space, cfg, rng);
+  // Larger output weights than the 0.01 init so the policy is far from uniform.
+  for (int i = 0; i < ac.numParameters(); ++i) ac.parameters()[i] += 0.3 * rcbc::nn::standardNormal(rng);
+
+  rcbc::rl::PpoBatch<double> ppo;
+  ppo.inputs.resize(ac.inputSize(), n);
+  randomize(ppo.inputs, rng);
+  ppo.actions.resize(ac.actionSize(), n);
+  if (discrete) {
+    for (int j = 0; j < n; ++j) ppo.actions(0, j) = j % 4;
+  } else {
+    randomize(ppo.actions, rng);
+  }
+  ac.logProbs(ppo.inputs, ppo.actions, ppo.old_log_probs);
+  // Ratios well inside and well outside the clip range (no kink within the FD step).
+  const double offsets[] = {0.05, -0.5, 0.6, -0.02, 0.0, 0.4};
+  for (int j = 0; j < n; ++j) ppo.old_log_probs[j] += offsets[j];
+  ppo.advantages.resize(n);
+  ppo.advantages << 1.0, -0.7, 0.4, 2.0, -1.5, -0.3;
+  ppo.returns.resize(n);
+  ppo.returns << 0.5, 1.0, -1.0, 0.2, 0.0, 3.0;
+  ppo.actor_weights.resize(n);
+  ppo.actor_weights << 0.2, 0.9, 0.5, 1.0, 0.3, 0.7;
+
+  rcbc::rl::BcBatch<double> bc;
+  bc.inputs.resize(ac.inputSize(), m);
+  randomize(bc.inputs, rng);
+  bc.actions.resize(ac.actionSize(), m);
+  if (discrete) {
+    for (int j = 0; j < m; ++j) bc.actions(0, j) = (j * 3) % 4;
+  } else {
+    randomize(bc.actions, rng, 0.5);
+  }
+  bc.weights.resize(m);
+  bc.weights << 0.8, 0.1, 0.5, 0.5, 0.3;
+
+  rcbc::rl::LossCoefficients coef;
+  coef.entropy_coef = 0.05;
+  Eigen::VectorXd grad;
+  const auto report = ac.lossAndGradient(&ppo, &bc, coef, grad);
+  EXPECT_GT(report.clip_fraction, 0.0);  // some samples are clipped
+  EXPECT_LT(report.clip_fraction, 1.0);
+
+  const double h = 1e-6;
+  Eigen::VectorXd fd(ac.numParameters()), unused;
+  const Eigen::VectorXd p0 = ac.parameters();
+  for (int i = 0; i < ac.numParameters(); ++i) {
+    ac.parameters() = p0;
+    ac.parameters()[i] += h;
+    const double up = ac.lossAndGradient(&ppo, &bc, coef, unused).total;
+    ac.parameters()[i] -= 2 * h;
+    const double down = ac.lossAndGradient(&ppo, &bc, coef, unused).total;
+    fd[i] = (up - down) / (2 * h);
+  }
+  ac.parameters() = p0;
+  EXPECT_LT(relativeError(fd, grad), 1e-6) << (discrete ? "categorical" : "gaussian");
+
+  // The pieces alone also check (pure PPO, pure BC).
+  Eigen::VectorXd g_ppo, g_bc;
+  const double l_ppo = ac.lossAndGradient(&ppo, nullptr, coef, g_ppo).total;
+  const double l_bc = ac.lossAndGradient(nullptr, &bc, coef, g_bc).total;
+  EXPECT_NEAR(l_ppo + l_bc, report.total, 1e-12);
+  EXPECT_LT(relativeError(g_ppo + g_bc, grad), 1e-12);
+  EXPECT_EQ(g_bc.tail(ac.numParameters() - ac.criticOffset()).norm(), 0.0);  // BC never touches the critic
+}
+
+}  // namespace
+
+TEST(ActorCriticTest, GaussianLossGradient) { checkLossGradient(false, false); }
+TEST(ActorCriticTest, CategoricalLossGradient) { checkLossGradient(true, false); }
+TEST(ActorCriticTest, AlphaConditionedLossGradient) { checkLossGradient(false, true); }
+
+TEST(ActorCriticTest, ActClipsBoxActionsAndReportsLogProb) {
+  rcbc::Rng rng(2);
+  ActorCriticConfig cfg;
+  cfg.initial_log_std = 1.0;  // wide: samples often exceed the bounds
+  ActorCritic<float> ac(box(2, -5, 5), box(1, -0.5, 0.5), cfg, rng);
+  Eigen::MatrixXf in;
+  ac.makeInputs(Eigen::Vector2d(0.3, -0.1), in);
+  Eigen::VectorXd env_action;
+  Eigen::VectorXf raw(1);
+  int outside = 0;
+  for (int i = 0; i < 100; ++i) {
+    double lp = 0, v = 0;
+    ac.act(in, rng, false, env_action, raw, lp, v);
+    EXPECT_LE(std::abs(env_action[0]), 0.5);
+    if (std::abs(raw[0]) > 0.5) ++outside;
+    Eigen::RowVectorXf check;
+    ac.logProbs(in, raw, check);
+    EXPECT_NEAR(check[0], lp, 1e-5);
+  }
+  EXPECT_GT(outside, 10);
+  const Eigen::VectorXd det = ac.actDeterministic(Eigen::Vector2d(0.3, -0.1));
+  EXPECT_EQ(det.size(), 1);
+  EXPECT_THROW(ac.makeInputs(Eigen::Vector3d(0, 0, 0), in), std::invalid_argument);
+}
+
+TEST(ActorCriticTest, CheckpointRoundTripAndMismatch) {
+  rcbc::Rng rng(4);
+  ActorCriticConfig cfg;
+  cfg.hidden_sizes = {16, 8};
+  cfg.activation = rcbc::nn::Activation::Relu;
+  cfg.alpha_conditioned = true;
+  ActorCritic<float> ac(box(3, -1, 1), rcbc::envs::Space::discrete(3), cfg, rng);
+  ac.setAlpha(0.6);
+  ac.normalizer().update(Eigen::Vector3d(1, 2, 3));
+  ac.normalizer().update(Eigen::Vector3d(-1, 0, 3.5));
+  const std::string path = ::testing::TempDir() + "rcbc_actor_critic.ckpt";
+  rcbc::nn::Checkpoint cp;
+  ac.save(cp);
+  cp.save(path);
+  const auto loaded = ActorCritic<float>::load(rcbc::nn::Checkpoint::load(path));
+  EXPECT_EQ(loaded.parameters(), ac.parameters());
+  EXPECT_EQ(loaded.normalizer().mean(), ac.normalizer().mean());
+  EXPECT_TRUE(loaded.config().alpha_conditioned);
+  EXPECT_EQ(loaded.config().hidden_sizes, cfg.hidden_sizes);
+  EXPECT_DOUBLE_EQ(loaded.alpha(), 0.6);
+  EXPECT_TRUE(loaded.discrete());
+  const Eigen::Vector3d o(0.2, 1.0, 3.1);
+  EXPECT_EQ(loaded.actDeterministic(o), ac.actDeterministic(o));
+
+  // A parameter tensor of the wrong length: error names the file and the tensor.
+  rcbc::nn::Checkpoint bad = rcbc::nn::Checkpoint::load(path);
+  bad.addTensor("policy/parameters", Eigen::VectorXd::Zero(5));
+  bad.save(path);
+  try {
+    ActorCritic<float>::load(rcbc::nn::Checkpoint::load(path));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("policy/parameters"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}

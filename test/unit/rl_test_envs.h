@@ -1,0 +1,97 @@
+#pragma once
+// Two tiny environments for the rl/rcbc tests (real Env implementations, cheap to step).
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "rcbc/envs/env.h"
+#include "rcbc/nn/distributions.h"
+
+namespace rcbc::test {
+
+// 1-D target reaching: x' = clip(x + 0.2 a, -2, 2), reward -|x' - 0.5|, 40 steps (truncated),
+// x0 ~ U(-1, 1). Random policy: about -30; moving to the target and staying: about -3.
+class TargetReachEnv : public envs::Env {
+ public:
+  envs::Space observationSpace() const override {
+    return envs::Space::box(Eigen::VectorXd::Constant(1, -2.0), Eigen::VectorXd::Constant(1, 2.0));
+  }
+  envs::Space actionSpace() const override {
+    return envs::Space::box(Eigen::VectorXd::Constant(1, -1.0), Eigen::VectorXd::Constant(1, 1.0));
+  }
+  std::vector<std::string> metricNames() const override { return {"distance_to_target"}; }
+  void reset(Rng& rng, envs::Step& step) override {
+    x_ = 2.0 * nn::uniform01(rng) - 1.0;
+    t_ = 0;
+    fill(step, 0.0);
+  }
+  void step(const Eigen::VectorXd& action, envs::Step& step) override {
+    if (action.size() != 1 || !std::isfinite(action[0]))
+      throw std::invalid_argument("TargetReachEnv: bad action");
+    x_ = std::clamp(x_ + 0.2 * action[0], -2.0, 2.0);
+    ++t_;
+    fill(step, -std::abs(x_ - 0.5));
+    step.truncated = t_ >= 40;
+  }
+  std::string name() const override { return "target_reach"; }
+
+ private:
+  void fill(envs::Step& step, double reward) const {
+    step.observation.resize(1);
+    step.observation[0] = x_;
+    step.reward = reward;
+    step.terminated = step.truncated = step.diverged = false;
+    step.discrete_state = -1;
+    step.metrics.assign(1, std::abs(x_ - 0.5));
+  }
+  double x_ = 0.0;
+  int t_ = 0;
+};
+
+// Corridor of 5 cells, start in the middle (2). Actions: 0 left, 1 right. Cell 0 ends the episode
+// with +0.5, cell 4 with +1 (r_max = 1). 20 steps at most (truncated). Observation: one-hot cell.
+class CorridorEnv : public envs::Env {
+ public:
+  static constexpr int kCells = 5;
+  envs::Space observationSpace() const override {
+    return envs::Space::box(Eigen::VectorXd::Zero(kCells), Eigen::VectorXd::Ones(kCells));
+  }
+  envs::Space actionSpace() const override { return envs::Space::discrete(2); }
+  std::vector<std::string> metricNames() const override { return {"cell"}; }
+  int numDiscreteStates() const override { return kCells; }
+  void reset(Rng&, envs::Step& step) override {
+    cell_ = 2;
+    t_ = 0;
+    fill(step, 0.0);
+  }
+  void step(const Eigen::VectorXd& action, envs::Step& step) override {
+    if (action.size() != 1 || !(action[0] == 0.0 || action[0] == 1.0)) {
+      throw std::invalid_argument("CorridorEnv: action must be 0 or 1");
+    }
+    cell_ += action[0] == 1.0 ? 1 : -1;
+    ++t_;
+    const double reward = cell_ == 0 ? 0.5 : (cell_ == kCells - 1 ? 1.0 : 0.0);
+    fill(step, reward);
+    step.terminated = cell_ == 0 || cell_ == kCells - 1;
+    step.truncated = !step.terminated && t_ >= 20;
+  }
+  std::string name() const override { return "corridor"; }
+  static Eigen::VectorXd oneHot(int cell) {
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(kCells);
+    v[cell] = 1.0;
+    return v;
+  }
+
+ private:
+  void fill(envs::Step& step, double reward) const {
+    step.observation = oneHot(cell_);
+    step.reward = reward;
+    step.terminated = step.truncated = step.diverged = false;
+    step.discrete_state = cell_;
+    step.metrics.assign(1, cell_);
+  }
+  int cell_ = 2;
+  int t_ = 0;
+};
+
+}  // namespace rcbc::test
