@@ -53,8 +53,11 @@ rcbc_warnings(rcbc_scr)
 install(TARGETS rcbc_scr LIBRARY DESTINATION ${RCBC_LIB_DESTINATION}/torcs/drivers/rcbc_scr)
 
 # TorcsLauncher (core) looks for the module in these directories (torcs_launcher.h).
+# So do its race templates (config/torcs, installed with the package's config/).
 target_compile_definitions(rcbc_core PRIVATE
   RCBC_TORCS_MODULE_BUILD_DIR="${RCBC_TORCS_MODULE_BUILD_DIR}"
-  RCBC_TORCS_MODULE_INSTALL_DIR="${RCBC_TORCS_MODULE_INSTALL_DIR}")
+  RCBC_TORCS_MODULE_INSTALL_DIR="${RCBC_TORCS_MODULE_INSTALL_DIR}"
+  RCBC_TORCS_CONFIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}/config/torcs"
+  RCBC_TORCS_CONFIG_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/share/rcbc/config/torcs")
 # Whoever builds the core (and its tests) gets a module that matches the sources.
 add_dependencies(rcbc_core rcbc_scr)

@@ -436,36 +436,40 @@ tRmInfo* raceEngine() {
 // ---------------------------------------------------------------------------------------
 // Robot interface.
 
-void initTrack(int /*index*/, tTrack* track, void* /*carHandle*/, void** carParmHandle, tSituation* /*s*/) {
+void initTrack(int index, tTrack* track, void* /*carHandle*/, void** carParmHandle, tSituation* /*s*/) {
   *carParmHandle = nullptr;     // the car's default setup
   g_restart_requested = false;  // a new race begins
   if (g_track != track) {
     g_track = track;
     g_geometry.build(track);
   }
-}
-
-void newRace(int index, tCarElt* /*car*/, tSituation* /*s*/) {
+  // The engine calls rbNewTrack for every car before the first rbNewRace: opening the
+  // socket here lets every client's init wait in its socket while earlier cars' newRace
+  // still waits for theirs. After a restart the socket is still open (rbShutdown keeps
+  // it), so a client's immediate re-identification is not lost between two races.
   Robot& r = g_robots[index];
   const Params previous = g_params;
   g_params = loadParams();
-  // After a restart the socket stays open, so that a client's immediate re-identification
-  // is not lost between two races.
   const bool keep =
       r.fd >= 0 && previous.base_port == g_params.base_port && previous.bind_address == g_params.bind_address;
   const int fd = keep ? r.fd : -1;
   if (!keep) closeSocket(r);
   r = Robot{};
   r.fd = fd;
-  if (r.fd < 0 && !openSocket(index, r)) return;  // the car brakes for the whole race (see drive)
+  if (r.fd < 0) openSocket(index, r);  // on failure the car brakes for the whole race
+}
+
+void newRace(int index, tCarElt* /*car*/, tSituation* /*s*/) {
+  Robot& r = g_robots[index];
+  if (r.fd < 0) return;
   logLine("robot %d: waiting for an SCR client on UDP port %d (%s mode)", index, g_params.base_port + index,
           g_params.synchronous ? "sync" : "timed");
   // Like the stock server, the race does not start before the client has identified.
   char buf[kMaxDatagram + 1];
+  std::size_t len = 0;
+  sockaddr_in from{};
+  bool truncated = false;
   for (;;) {
-    std::size_t len = 0;
-    sockaddr_in from{};
-    bool truncated = false;
     const Received got = receive(r, 3600.0, buf, len, from, truncated);
     if (got == Received::Error) {
       logLine("robot %d: receive failed while waiting for a client: %s", index, std::strerror(errno));
@@ -474,8 +478,12 @@ void newRace(int index, tCarElt* /*car*/, tSituation* /*s*/) {
     }
     if (got == Received::Datagram && !truncated && looksLikeInit(buf)) {
       identify(index, r, buf, from);
-      return;
+      break;
     }
+  }
+  // A client that retried its init while waiting has more copies queued: they are part of
+  // this handshake, not new ones, so they get no second ***identified***.
+  while (receive(r, 0.0, buf, len, from, truncated) == Received::Datagram) {
   }
 }
 
