@@ -350,6 +350,66 @@ TEST(MujocoPendulum, DoubleRewardMatchesTipRecomputedFromState) {
               env_return, recomputed_return);
 }
 
+// Discrete-time LQR gain for the independent model linearised about the upright state over one
+// env step (zero-order hold), by finite differences and Riccati iteration.
+Eigen::RowVectorXd lqrGain(const CartPoles& physics, double dt, const Eigen::VectorXd& q_diag, double r) {
+  const int n = static_cast<int>(q_diag.size());
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd A(n, n);
+  Eigen::VectorXd B(n);
+  const double eps = 1e-6;
+  for (int i = 0; i < n; ++i) {
+    Eigen::VectorXd e = zero;
+    e[i] = eps;
+    A.col(i) = (physics.integrate(e, 0, dt, 50) - physics.integrate(-e, 0, dt, 50)) / (2 * eps);
+  }
+  B = (physics.integrate(zero, eps, dt, 50) - physics.integrate(zero, -eps, dt, 50)) / (2 * eps);
+  const Eigen::MatrixXd Q = q_diag.asDiagonal();
+  Eigen::MatrixXd P = Q;
+  Eigen::RowVectorXd K(n);
+  for (int it = 0; it < 5000; ++it) {
+    K = (B.transpose() * P * A) / (r + B.dot(P * B));
+    P = Q + A.transpose() * P * (A - B * K);
+  }
+  return K;
+}
+
+TEST(MujocoPendulum, DoubleHeldUprightByLqrEarnsNearMaximumReturn) {
+  // A controller designed on the independent model only works on the env if the two agree.
+  const CartPoles physics = doubleCartPole();
+  InvertedDoublePendulumEnv env(kDoubleXml);
+  Eigen::VectorXd q(6);
+  q << 1, 10, 10, 0.1, 0.1, 0.1;
+  const Eigen::RowVectorXd K = lqrGain(physics, env.dt(), q, 1.0);
+  Rng rng(21);
+  Step s;
+  for (int episode = 0; episode < 3; ++episode) {
+    env.reset(rng, s);
+    double ret = 0, recomputed = 0;
+    int steps = 0;
+    while (!s.done()) {
+      Eigen::VectorXd state(6);
+      state << env.qpos(), env.qvel();
+      env.step(vec({-(K * state)(0)}), s);
+      ret += s.reward;
+      const Eigen::VectorXd qp = env.qpos(), v = env.qvel();
+      const Eigen::Vector2d tip = tipFromState(qp[0], qp[1], qp[2]);
+      recomputed += 10 - 0.01 * tip.x() * tip.x() - (tip.y() - 2) * (tip.y() - 2) - 1e-3 * v[1] * v[1] -
+                    5e-3 * v[2] * v[2];
+      ++steps;
+    }
+    EXPECT_EQ(steps, 1000);
+    EXPECT_TRUE(s.truncated);
+    EXPECT_FALSE(s.terminated);
+    // Upright, every step earns 10 - (1.2 - 2)^2 = 9.36 less small penalties.
+    EXPECT_GT(ret, 9300);
+    EXPECT_LE(ret, 9360);
+    EXPECT_NEAR(ret, recomputed, 1e-6 * ret);
+    std::printf("double LQR episode %d: return %.2f over %d steps, final x %.4f\n", episode, ret, steps,
+                s.observation[0]);
+  }
+}
+
 TEST(MujocoPendulum, ResetNoiseBounds) {
   InvertedPendulumEnv single(kSingleXml);
   InvertedDoublePendulumEnv dbl(kDoubleXml);
