@@ -8,6 +8,10 @@
 #include "rcbc/rl/trainer.h"
 #include "rl_test_envs.h"
 
+#ifndef RCBC_SEED_OFFSET  // -DRCBC_SEED_OFFSET=k re-runs the calibrated tests on other seeds
+#define RCBC_SEED_OFFSET 0
+#endif
+
 using rcbc::rl::Algorithm;
 using rcbc::rl::Trainer;
 using rcbc::rl::TrainerConfig;
@@ -42,7 +46,7 @@ rcbc::data::DemonstrationDataset reachDemos() {
 TrainerConfig corridorConfig(Algorithm algorithm, std::uint64_t seed) {
   TrainerConfig cfg;
   cfg.algorithm = algorithm;
-  cfg.seed = seed;
+  cfg.seed = seed + RCBC_SEED_OFFSET;
   cfg.ppo.steps_per_iteration = 256;
   cfg.ppo.epochs = 4;
   cfg.rcbc.r_max = 1.0;
@@ -93,7 +97,7 @@ TEST(TrainerTest, PpoLearnsTargetReaching) {
   // the initial policy scores about -25, a random one about -30.
   TargetReachEnv env;
   TrainerConfig cfg;
-  cfg.seed = 3;
+  cfg.seed = 3 + RCBC_SEED_OFFSET;
   cfg.ppo.steps_per_iteration = 1024;
   Trainer t(env, cfg);
   const double before = t.evaluate(env, 10, 99).meanReturn();
@@ -140,7 +144,7 @@ TEST(TrainerTest, GailDiscriminatorSeparatesPolicyFromDemonstrations) {
   const auto demos = reachDemos();
   TrainerConfig cfg;
   cfg.algorithm = Algorithm::PpoGail;
-  cfg.seed = 2;
+  cfg.seed = 2 + RCBC_SEED_OFFSET;
   cfg.ppo.steps_per_iteration = 1024;
   Trainer t(env, cfg, &demos);
   const rcbc::rl::IterationStats first = t.iterate();

@@ -1,0 +1,166 @@
+// RCBC on the 5-cell corridor: demonstrations go left (+0.5), the larger reward is on the
+// right (+1, r_max = 1). With alpha = 0.4 the demonstrations meet the bound, lambda falls to 0
+// and the policy clones them; with alpha = 0.8 they violate it, lambda rises and the policy
+// goes right. Budgets calibrated over seeds 1-5 (build with -DRCBC_SEED_OFFSET=k to re-run).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "rcbc/rl/trainer.h"
+#include "rl_test_envs.h"
+
+#ifndef RCBC_SEED_OFFSET
+#define RCBC_SEED_OFFSET 0
+#endif
+
+using rcbc::rl::Algorithm;
+using rcbc::rl::MultiplierKind;
+using rcbc::rl::Trainer;
+using rcbc::rl::TrainerConfig;
+using rcbc::test::CorridorEnv;
+
+namespace {
+
+rcbc::data::DemonstrationDataset leftDemos() {
+  rcbc::data::DemonstrationDataset d(CorridorEnv::kCells, 1);
+  for (int e = 0; e < 5; ++e) {
+    d.add(CorridorEnv::oneHot(2), Eigen::VectorXd::Constant(1, 0.0), 0.0, false);
+    d.add(CorridorEnv::oneHot(1), Eigen::VectorXd::Constant(1, 0.0), 0.5, true);
+  }
+  return d;
+}
+
+TrainerConfig rcbcConfig(double alpha, MultiplierKind kind, std::uint64_t seed) {
+  TrainerConfig cfg;
+  cfg.algorithm = Algorithm::Rcbc;
+  cfg.seed = seed + RCBC_SEED_OFFSET;
+  cfg.ppo.steps_per_iteration = 256;
+  cfg.ppo.epochs = 4;
+  cfg.rcbc.alpha = alpha;
+  cfg.rcbc.r_max = 1.0;
+  cfg.rcbc.multiplier = kind;
+  cfg.rcbc.lagrange.initial = 1.0;
+  cfg.rcbc.lagrange.learning_rate = 0.5;
+  return cfg;
+}
+
+int greedyEnd(Trainer& t, rcbc::envs::Env& env) { return t.evaluate(env, 1, 7).paths.at(0).back(); }
+
+}  // namespace
+
+TEST(RcbcCorridorTest, GlobalLambdaClonesDemonstrationsWhenTheyMeetTheBound) {
+  // Seen: lambda 0 from iteration ~8 on, C about +0.1, greedy path 2 1 0 on every seed.
+  CorridorEnv env;
+  const auto demos = leftDemos();
+  Trainer t(env, rcbcConfig(0.4, MultiplierKind::Global, 1), &demos);
+  rcbc::rl::IterationStats s;
+  for (int i = 0; i < 20; ++i) s = t.iterate();
+  EXPECT_EQ(t.multiplier().value(), 0.0);
+  EXPECT_GT(s.constraint, 0.0);
+  EXPECT_NEAR(s.threshold, 0.4, 1e-12);
+  EXPECT_LT(s.bc_loss, 0.1);
+  EXPECT_EQ(greedyEnd(t, env), 0);
+}
+
+TEST(RcbcCorridorTest, GlobalLambdaRisesAndPolicyMeetsTheBoundWhenDemonstrationsDoNot) {
+  // Seen: lambda 1.1-1.2 after 5 iterations, mean return 0.79-0.89 after 30, greedy path 2 3 4.
+  CorridorEnv env;
+  const auto demos = leftDemos();
+  Trainer t(env, rcbcConfig(0.8, MultiplierKind::Global, 2), &demos);
+  double max_lambda = 0.0;
+  rcbc::rl::IterationStats s;
+  for (int i = 0; i < 30; ++i) {
+    s = t.iterate();
+    max_lambda = std::max(max_lambda, s.lambda);
+  }
+  EXPECT_GT(max_lambda, 1.05);  // rose above its initial value while violated
+  EXPECT_GT(s.mean_episode_return, 0.7);
+  EXPECT_EQ(greedyEnd(t, env), 4);
+}
+
+TEST(RcbcCorridorTest, TabularLambdaFollowsPerStateConstraint) {
+  const auto demos = leftDemos();
+  {
+    CorridorEnv env;
+    Trainer t(env, rcbcConfig(0.4, MultiplierKind::Tabular, 3), &demos);
+    for (int i = 0; i < 20; ++i) t.iterate();
+    // Every visited cell leads to episodes meeting the bound: lambda 0; the end cells are
+    // never a state acted from, so they keep the initial value.
+    EXPECT_EQ(t.multiplier().value(1), 0.0);
+    EXPECT_EQ(t.multiplier().value(2), 0.0);
+    EXPECT_EQ(t.multiplier().value(0), 1.0);
+    EXPECT_EQ(greedyEnd(t, env), 0);
+    EXPECT_EQ(t.lambdaAt(CorridorEnv::oneHot(2), 2), 0.0);
+  }
+  {
+    CorridorEnv env;
+    Trainer t(env, rcbcConfig(0.8, MultiplierKind::Tabular, 3), &demos);
+    for (int i = 0; i < 20; ++i) t.iterate();
+    // Episodes through cell 1 mostly end on the left (0.5 < 0.8): violated there;
+    // episodes through cell 3 mostly end on the right (1 >= 0.8): holds there. Seen 3.5-5.2 and 0.
+    EXPECT_GT(t.multiplier().value(1), 2.0);
+    EXPECT_EQ(t.multiplier().value(3), 0.0);
+  }
+}
+
+TEST(RcbcCorridorTest, NetworkLambdaFallsWhereTheBoundHolds) {
+  CorridorEnv env;
+  const auto demos = leftDemos();
+  TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Network, 4);
+  cfg.rcbc.multiplier_learning_rate = 0.05;
+  Trainer t(env, cfg, &demos);
+  const double before = t.lambdaAt(CorridorEnv::oneHot(2), 2);
+  EXPECT_NEAR(before, 1.0, 0.05);  // initialised at the configured initial lambda
+  for (int i = 0; i < 20; ++i) t.iterate();
+  EXPECT_LT(t.lambdaAt(CorridorEnv::oneHot(2), 2), 0.3);
+  EXPECT_EQ(greedyEnd(t, env), 0);
+}
+
+TEST(RcbcCorridorTest, AlphaChangeTakesEffectBetweenIterations) {
+  CorridorEnv env;
+  const auto demos = leftDemos();
+  Trainer t(env, rcbcConfig(0.4, MultiplierKind::Global, 5), &demos);
+  for (int i = 0; i < 15; ++i) t.iterate();
+  EXPECT_EQ(greedyEnd(t, env), 0);
+  t.setAlpha(0.8);
+  const auto s = t.iterate();
+  EXPECT_DOUBLE_EQ(s.alpha, 0.8);
+  EXPECT_NEAR(s.threshold, 0.8, 1e-12);
+  EXPECT_LT(s.constraint, 0.0);  // the cloned behaviour (0.5) violates the new bound
+  EXPECT_GT(t.multiplier().value(), 0.0);
+  for (int i = 0; i < 40; ++i) t.iterate();
+  EXPECT_EQ(greedyEnd(t, env), 4);
+}
+
+TEST(RcbcCorridorTest, ModelCorrectionFromCheckpoint) {
+  // A PPO model goes right; RCBC with Eq. 7 (R_hat = alpha Q_old) and left demonstrations.
+  CorridorEnv env;
+  TrainerConfig ppo_cfg;
+  ppo_cfg.seed = 6 + RCBC_SEED_OFFSET;
+  ppo_cfg.ppo.steps_per_iteration = 256;
+  ppo_cfg.ppo.epochs = 4;
+  Trainer ppo(env, ppo_cfg);
+  for (int i = 0; i < 15; ++i) ppo.iterate();
+  ASSERT_EQ(greedyEnd(ppo, env), 4);
+  const std::string path = ::testing::TempDir() + "rcbc_correction_source.ckpt";
+  ppo.save(path);
+
+  const auto demos = leftDemos();
+  TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Global, 6);
+  cfg.rcbc.correction_checkpoint = path;
+  CorridorEnv env2;
+  Trainer t(env2, cfg, &demos);
+  EXPECT_EQ(t.policy().parameters(), ppo.policy().parameters());  // starts from the old model
+  rcbc::rl::IterationStats s = t.iterate();
+  // Threshold: alpha * mean Q_old over visited pairs, Q_old about 1 * gamma^k on the way right.
+  EXPECT_GT(s.threshold, 0.2);
+  EXPECT_LT(s.threshold, 0.45);
+  for (int i = 0; i < 25; ++i) s = t.iterate();
+  // Going left still earns 0.5 >= 0.4 Q_old: the bound holds, lambda falls, the policy clones.
+  EXPECT_EQ(t.multiplier().value(), 0.0);
+  EXPECT_EQ(greedyEnd(t, env2), 0);
+
+  cfg.rcbc.correction_checkpoint = path + ".missing";
+  EXPECT_THROW(Trainer(env2, cfg, &demos), std::runtime_error);
+  std::remove(path.c_str());
+}
