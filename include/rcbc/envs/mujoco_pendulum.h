@@ -140,8 +140,8 @@ class InvertedPendulumEnv final : public MujocoPendulumEnv {
 // 10 - 0.01 x_tip^2 - (y_tip - 2)^2 - 1e-3 w1^2 - 5e-3 w2^2, the alive bonus 10 included on
 // the terminating step too (v4); (x_tip, y_tip) is the "tip" site's position as mj_step
 // leaves it (RK4: from its last stage evaluation, like gymnasium's data.site_xpos; the
-// constraint forces likewise), w the unclipped hinge velocities. Terminated when y_tip <= 1 (or a non-finite observation).
-// Reset: qpos0 + U(-0.1, 0.1), qvel 0.1 N(0, 1). Frame skip 5 at timestep 0.01 (dt 0.05 s).
+// constraint forces likewise), w the unclipped hinge velocities. Terminated when y_tip <= 1 (or a non-finite
+// observation). Reset: qpos0 + U(-0.1, 0.1), qvel 0.1 N(0, 1). Frame skip 5 at timestep 0.01 (dt 0.05 s).
 class InvertedDoublePendulumEnv final : public MujocoPendulumEnv {
  public:
   static constexpr double kDefaultTargetX = 0.3;
