@@ -1,0 +1,31 @@
+// End-to-end PPO throughput (collection + updates, one thread) on InvertedPendulum-v4 with the
+// REFERENCE.md defaults (2048 steps, minibatch 64, 10 epochs, 64-64 tanh). Usage:
+//   ppo_throughput [iterations=10] [seed=1]
+#include <cstdio>
+#include <cstdlib>
+
+#include "rcbc/envs/mujoco_pendulum.h"
+#include "rcbc/rl/trainer.h"
+
+int main(int argc, char** argv) {
+  const int iterations = argc > 1 ? std::atoi(argv[1]) : 10;
+  const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 1;
+  rcbc::envs::InvertedPendulumEnv env;
+  rcbc::rl::TrainerConfig cfg;
+  cfg.seed = seed;
+  rcbc::rl::Trainer trainer(env, cfg);
+  double collect = 0, update = 0;
+  long long steps = 0;
+  for (int i = 0; i < iterations; ++i) {
+    const auto s = trainer.iterate();
+    collect += s.collect_seconds;
+    update += s.update_seconds;
+    steps += cfg.ppo.steps_per_iteration;
+    std::printf("iteration %3d  steps %7lld  return %7.1f  episodes %4d  %8.0f steps/s\n", s.iteration,
+                s.env_steps, s.mean_episode_return, s.episodes, s.steps_per_second);
+  }
+  std::printf(
+      "InvertedPendulum PPO end-to-end: %.0f env steps/s (collection %.0f steps/s, %.2f s; updates %.2f s)\n",
+      steps / (collect + update), steps / collect, collect, update);
+  return 0;
+}
