@@ -109,32 +109,38 @@ void ScrClient::sendText(const std::string& text) {
 }
 
 long ScrClient::receiveDatagram(Clock::time_point deadline) {
+  // poll() first, then one recv(): in the synchronous loop the answer is never there yet
+  // when we start waiting, so trying recv() first would only add a failing system call.
   while (true) {
+    const auto left = deadline - Clock::now();
+    // poll() counts milliseconds: round up so a sub-millisecond wait does not spin.
+    const long long ms =
+        left <= Clock::duration::zero() ? 0 : std::chrono::ceil<std::chrono::milliseconds>(left).count();
+    pollfd p{fd_, POLLIN, 0};
+    const int rc = ::poll(&p, 1, static_cast<int>(std::min<long long>(ms, 1 << 30)));
+    if (rc < 0) {
+      if (errno == EINTR) continue;
+      throw ScrClientError("ScrClient: poll on the socket to " + where(config_) +
+                           " failed: " + std::strerror(errno));
+    }
+    if (rc == 0) {
+      if (Clock::now() >= deadline) return -1;
+      continue;
+    }
     const ssize_t n = ::recv(fd_, buffer_.data(), buffer_.size() - 1, MSG_DONTWAIT);
     if (n >= 0) {
       buffer_[static_cast<std::size_t>(n)] = '\0';
       return static_cast<long>(n);
     }
-    if (errno == EINTR) continue;
-    if (errno == ECONNREFUSED) {
-      // Nothing listens on the port right now (server starting or gone): wait a little
-      // instead of spinning, then keep listening until the deadline.
-      ++stats_.link_errors;
-      const auto pause = std::min<Clock::duration>(std::chrono::milliseconds(10), deadline - Clock::now());
-      if (pause > Clock::duration::zero()) std::this_thread::sleep_for(pause);
-    } else if (errno != EAGAIN && errno != EWOULDBLOCK) {
+    if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) continue;
+    if (errno != ECONNREFUSED)
       throw ScrClientError("ScrClient: receive from " + where(config_) + " failed: " + std::strerror(errno));
-    }
-    const auto left = deadline - Clock::now();
-    if (left <= Clock::duration::zero()) return -1;
-    // poll() counts milliseconds: round up so a sub-millisecond wait does not spin.
-    const auto ms = std::chrono::ceil<std::chrono::milliseconds>(left).count();
-    pollfd p{fd_, POLLIN, 0};
-    const int rc = ::poll(&p, 1, static_cast<int>(std::min<long long>(ms, 1 << 30)));
-    if (rc < 0 && errno != EINTR)
-      throw ScrClientError("ScrClient: poll on the socket to " + where(config_) +
-                           " failed: " + std::strerror(errno));
-    if (rc == 0 && Clock::now() >= deadline) return -1;
+    // Nothing listens on the port right now (server starting or gone): wait a little
+    // instead of spinning, then keep listening until the deadline.
+    ++stats_.link_errors;
+    const auto pause = std::min<Clock::duration>(std::chrono::milliseconds(10), deadline - Clock::now());
+    if (pause > Clock::duration::zero()) std::this_thread::sleep_for(pause);
+    if (Clock::now() >= deadline) return -1;
   }
 }
 

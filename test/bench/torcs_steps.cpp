@@ -1,0 +1,224 @@
+// Control steps per second against real TORCS 1.3.7 (console mode, synchronous: TORCS waits
+// for every action) through ScrClient, and through TorcsEnv (observation, reward, gears on
+// top). One step = one SCR state received + one action sent = 20 ms of simulated time.
+// Target: >= 10,000 steps/s per TORCS instance (200x real time).
+//
+//   torcs_steps [steps per instance = 30000] [instances = 1]
+//
+// Prints wall-clock steps/s, and CPU time per step of this process and of torcs-bin (from
+// /proc), since the machine is shared and wall-clock figures move with its load.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "rcbc/envs/torcs_env.h"
+#include "rcbc/torcs/scr_client.h"
+#include "rcbc/torcs/torcs_launcher.h"
+
+using namespace rcbc::torcs;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// utime + stime of a process in seconds (fields 14 and 15 of /proc/<pid>/stat).
+double processCpuSeconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t close = text.rfind(')');
+  if (close == std::string::npos) return 0.0;
+  std::istringstream rest(text.substr(close + 2));
+  std::string field;
+  double ticks = 0.0;
+  for (int i = 3; i <= 15 && rest >> field; ++i)
+    if (i == 14 || i == 15) ticks += std::stod(field);
+  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+double threadCpuSeconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_THREAD, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+ScrAction followAxis(const ScrState& s) {
+  ScrAction a;
+  a.steering = std::clamp((s.angle_rad - 0.5 * s.track_position) / kScrSteerFullLockRad, -1.0, 1.0);
+  a.throttle = s.speed_x_mps < 25.0 ? 1.0 : 0.0;
+  a.gear = rcbc::envs::torcsAutomaticGear(s);
+  return a;
+}
+
+TorcsLaunchOptions launchOptions(int port) {
+  TorcsLaunchOptions o;
+  o.base_port = port;
+  o.laps = 1000;  // never ends during the benchmark
+  o.synchronous = true;
+  return o;
+}
+
+ScrClientConfig clientConfig(int port) {
+  ScrClientConfig c;
+  c.port = port;
+  c.handshake_timeout_s = 30.0;
+  c.init_retry_interval_s = 0.2;
+  c.receive_timeout_s = 10.0;
+  return c;
+}
+
+struct Result {
+  long steps = 0;
+  double wall_s = 0, client_cpu_s = 0, torcs_cpu_s = 0;
+  std::uint64_t timeouts = 0, parse_errors = 0, stale = 0, restarts = 0;
+};
+
+// Bare ScrClient loop.
+Result runClient(int port, long steps) {
+  TorcsLauncher launcher(launchOptions(port));
+  launcher.start();
+  ScrClient client(clientConfig(port));
+  client.connect();
+  ScrState s;
+  Result r;
+  if (client.receive(s) != ScrClient::Event::State) throw std::runtime_error("no first state");
+  for (int i = 0; i < 200; ++i) {  // warm-up: TORCS's first ticks load and settle
+    client.sendAction(followAxis(s));
+    client.receive(s);
+  }
+  const double torcs0 = processCpuSeconds(launcher.pid());
+  const double cpu0 = threadCpuSeconds();
+  const auto t0 = Clock::now();
+  for (long i = 0; i < steps; ++i) {
+    client.sendAction(followAxis(s));
+    const auto ev = client.receive(s);
+    if (ev != ScrClient::Event::State) throw std::runtime_error(std::string("unexpected ") + toString(ev));
+    if (std::fabs(s.track_position) > 1.0) {  // off track: restart from the grid
+      if (!client.requestRestart(10.0)) throw std::runtime_error("restart not confirmed");
+      client.connect();
+      client.receive(s);
+      ++r.restarts;
+    }
+  }
+  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  r.client_cpu_s = threadCpuSeconds() - cpu0;
+  r.torcs_cpu_s = processCpuSeconds(launcher.pid()) - torcs0;
+  r.steps = steps;
+  r.timeouts = client.stats().timeouts;
+  r.parse_errors = client.stats().parse_errors;
+  r.stale = client.stats().stale_drops;
+  return r;
+}
+
+// The same through TorcsEnv (caller-owned Step, no allocation per step).
+Result runEnv(int port, long steps) {
+  TorcsLauncher launcher(launchOptions(port));
+  launcher.start();
+  rcbc::envs::TorcsEnvConfig config;
+  config.client = clientConfig(port);
+  config.max_laps = 0;
+  config.max_steps = 0;
+  config.relaunch = [&] { launcher.relaunch(); };
+  rcbc::envs::TorcsEnv env(config);
+  rcbc::Rng rng(1);
+  rcbc::envs::Step step;
+  env.reset(rng, step);
+  Eigen::VectorXd action(3);
+  Result r;
+  auto act = [&] {
+    const ScrAction a = followAxis(env.state());
+    action << a.steering, a.throttle, a.brake;
+    env.step(action, step);
+    if (step.done()) {
+      env.reset(rng, step);
+      ++r.restarts;
+    }
+  };
+  for (int i = 0; i < 200; ++i) act();
+  r.restarts = 0;
+  const double torcs0 = processCpuSeconds(launcher.pid());
+  const double cpu0 = threadCpuSeconds();
+  const auto t0 = Clock::now();
+  for (long i = 0; i < steps; ++i) act();
+  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  r.client_cpu_s = threadCpuSeconds() - cpu0;
+  r.torcs_cpu_s = processCpuSeconds(launcher.pid()) - torcs0;
+  r.steps = steps;
+  r.timeouts = env.client().stats().timeouts;
+  r.parse_errors = env.client().stats().parse_errors;
+  r.stale = env.client().stats().stale_drops;
+  return r;
+}
+
+void print(const char* what, int instances, const std::vector<Result>& results) {
+  long steps = 0;
+  double wall = 0, client = 0, torcs = 0;
+  std::uint64_t timeouts = 0, errors = 0, stale = 0, restarts = 0;
+  for (const Result& r : results) {
+    steps += r.steps;
+    wall = std::max(wall, r.wall_s);
+    client += r.client_cpu_s;
+    torcs += r.torcs_cpu_s;
+    timeouts += r.timeouts;
+    errors += r.parse_errors;
+    stale += r.stale;
+    restarts += r.restarts;
+  }
+  std::printf(
+      "%-10s %d instance(s): %ld steps in %.3f s = %.0f steps/s total, %.0f steps/s per instance "
+      "(%.0fx real time); CPU per step: client %.1f us, torcs-bin %.1f us; timeouts %llu, parse errors "
+      "%llu, stale %llu, restarts %llu\n",
+      what, instances, steps, wall, steps / wall, steps / wall / instances, steps / wall * 0.02,
+      1e6 * client / steps, 1e6 * torcs / steps, static_cast<unsigned long long>(timeouts),
+      static_cast<unsigned long long>(errors), static_cast<unsigned long long>(stale),
+      static_cast<unsigned long long>(restarts));
+}
+
+template <typename Run>
+std::vector<Result> parallel(int instances, long steps, int port0, Run run) {
+  std::vector<Result> results(instances);
+  std::vector<std::thread> threads;
+  std::atomic<bool> failed{false};
+  for (int k = 0; k < instances; ++k)
+    threads.emplace_back([&, k] {
+      try {
+        results[k] = run(port0 + 10 * k, steps);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "instance %d: %s\n", k, e.what());
+        failed = true;
+      }
+    });
+  for (auto& t : threads) t.join();
+  if (failed) std::exit(1);
+  return results;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const long steps = argc > 1 ? std::stol(argv[1]) : 30000;
+  const int instances = argc > 2 ? std::stoi(argv[2]) : 1;
+  if (steps <= 0 || instances <= 0) {
+    std::fprintf(stderr, "usage: torcs_steps [steps per instance > 0] [instances > 0]\n");
+    return 2;
+  }
+  const int port0 = 21000 + static_cast<int>(::getpid() % 1000) * 10;
+  std::printf("TORCS 1.3.7 console mode, synchronous, g-track-1, car1-trb1, %u CPU cores\n",
+              std::thread::hardware_concurrency());
+  try {
+    print("ScrClient", instances, parallel(instances, steps, port0, runClient));
+    print("TorcsEnv", instances, parallel(instances, steps, port0 + 5000, runEnv));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "torcs_steps: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
