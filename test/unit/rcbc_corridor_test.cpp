@@ -164,3 +164,40 @@ TEST(RcbcCorridorTest, ModelCorrectionFromCheckpoint) {
   EXPECT_THROW(Trainer(env2, cfg, &demos), std::runtime_error);
   std::remove(path.c_str());
 }
+
+TEST(RcbcCorridorTest, AlphaConditionedPolicyCoversSeveralThresholds) {
+  // Seen over seeds 1-5 after 30 iterations: lambda(0.4) = 0, lambda(0.8) = 2.0-3.3, greedy
+  // path left at alpha 0.4 and right at alpha 0.8 on every seed.
+  CorridorEnv env;
+  const auto demos = leftDemos();
+  TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Global, 1);
+  cfg.policy.alpha_conditioned = true;
+  cfg.rcbc.alpha_samples = {0.4, 0.8};
+  Trainer t(env, cfg, &demos);
+  for (int i = 0; i < 30; ++i) t.iterate();
+  EXPECT_EQ(t.multiplier().numStates(), 2);
+  EXPECT_EQ(t.multiplier().value(0), 0.0);
+  EXPECT_GT(t.multiplier().value(1), 0.0);
+  t.setAlpha(0.4);
+  EXPECT_EQ(greedyEnd(t, env), 0);
+  EXPECT_EQ(t.lambdaAt(CorridorEnv::oneHot(2), 2), t.multiplier().value(0));
+  t.setAlpha(0.8);
+  EXPECT_EQ(greedyEnd(t, env), 4);
+
+  // The deployed policy switches behaviour with setAlpha alone (what policy_node does).
+  const std::string path = ::testing::TempDir() + "rcbc_alpha_conditioned.ckpt";
+  t.save(path);
+  const auto cp = rcbc::nn::Checkpoint::load(path);
+  EXPECT_EQ(cp.meta("alpha_conditioned"), "true");
+  EXPECT_EQ(cp.meta("alpha_samples"), "0.400000,0.800000");
+  rcbc::rl::Policy policy = rcbc::rl::Policy::load(cp);
+  policy.setAlpha(0.4);
+  EXPECT_EQ(policy.actDeterministic(CorridorEnv::oneHot(2))[0], 0.0);
+  policy.setAlpha(0.8);
+  EXPECT_EQ(policy.actDeterministic(CorridorEnv::oneHot(2))[0], 1.0);
+  std::remove(path.c_str());
+
+  TrainerConfig bad = cfg;
+  bad.policy.alpha_conditioned = false;
+  EXPECT_THROW(Trainer(env, bad, &demos), std::invalid_argument);
+}

@@ -104,6 +104,13 @@ struct RcbcConfig {
   int multiplier_epochs = 1;
   // Non-empty: model correction (Eq. 7) from this checkpoint (written by Trainer::save).
   std::string correction_checkpoint;
+  // Alpha-conditioned training (beyond the paper): non-empty with policy.alpha_conditioned,
+  // each training episode draws its alpha uniformly from this list, the policy input carries
+  // it, and there is one global lambda per entry (multiplier state k <-> alpha_samples[k]),
+  // updated from the episodes run with that alpha. BC pairs get a random entry's alpha and
+  // weight. One network then covers every listed threshold and setAlpha() (deployment,
+  // evaluation) switches between them at once. Global multiplier only, no correction.
+  std::vector<double> alpha_samples;
 };
 
 struct GailConfig {
@@ -198,9 +205,11 @@ class Trainer {
   const TrainerConfig& config() const { return config_; }
   Policy& policy() { return policy_; }
   const Policy& policy() const { return policy_; }
-  // Global or tabular multiplier (RCBC), or mu (Constrain2).
+  // Global or tabular multiplier (RCBC), one entry per alpha_samples value (alpha-conditioned
+  // training), or mu (Constrain2).
   const LagrangeMultiplier& multiplier() const { return multiplier_; }
-  // lambda(s) for any kind: global value, table entry of discrete_state, or the network at obs.
+  // lambda(s) for any kind: global value, table entry of discrete_state, or the network at obs
+  // (alpha-conditioned training: the entry of the alpha_samples value nearest to alpha()).
   double lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const;
   int iteration() const { return iteration_; }
   long long envSteps() const { return env_steps_; }

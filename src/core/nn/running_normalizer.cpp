@@ -19,7 +19,14 @@ Eigen::VectorXd RunningNormalizer::variance() const {
   return m2_ / count_;
 }
 
-void RunningNormalizer::refreshScale() { inv_std_ = (variance().array() + epsilon_).rsqrt().matrix(); }
+void RunningNormalizer::refreshScale() {
+  // In place: called once per environment step, so no temporaries.
+  inv_std_.resize(mean_.size());
+  for (Eigen::Index i = 0; i < mean_.size(); ++i) {
+    const double var = count_ > 0.0 ? m2_[i] / count_ : 1.0;
+    inv_std_[i] = 1.0 / std::sqrt(var + epsilon_);
+  }
+}
 
 void RunningNormalizer::update(const Eigen::Ref<const Eigen::VectorXd>& x) {
   if (x.size() != size()) {

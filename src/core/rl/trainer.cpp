@@ -162,8 +162,14 @@ EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episod
 }
 
 struct Trainer::Impl {
-  Rng env_rng, policy_rng, batch_rng;
+  Rng env_rng, policy_rng, batch_rng, alpha_rng;
   double alpha = 0.8;
+  // Alpha-conditioned training: alpha index of the running episode and of every stored step.
+  std::vector<double> alpha_samples;
+  int episode_alpha = 0;
+  std::vector<int> pair_alpha;
+  bool samplingAlpha() const { return !alpha_samples.empty(); }
+  double inputAlpha() const { return samplingAlpha() ? alpha_samples[episode_alpha] : alpha; }
   envs::Step step;
   bool need_reset = true;
   long long episode_id = 0;
@@ -257,6 +263,7 @@ Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
   m.env_rng.seed(deriveSeed(config_.seed, 1));
   m.policy_rng.seed(deriveSeed(config_.seed, 2));
   m.batch_rng.seed(deriveSeed(config_.seed, 4));
+  m.alpha_rng.seed(deriveSeed(config_.seed, 7));
   Rng init_rng(deriveSeed(config_.seed, 3));
 
   if (alg == Algorithm::Rcbc && !config_.rcbc.correction_checkpoint.empty()) {
@@ -277,6 +284,19 @@ Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
   }
   m.alpha = config_.rcbc.alpha;
   policy_.setAlpha(m.alpha);
+  if (!config_.rcbc.alpha_samples.empty()) {
+    if (alg != Algorithm::Rcbc || !policy_.config().alpha_conditioned ||
+        config_.rcbc.multiplier != MultiplierKind::Global || m.old_policy != nullptr) {
+      throw std::invalid_argument(
+          "Trainer: rcbc.alpha_samples needs algorithm rcbc, policy.alpha_conditioned, the global multiplier "
+          "and no correction checkpoint");
+    }
+    for (double a : config_.rcbc.alpha_samples) {
+      if (!std::isfinite(a) || a < 0.0)
+        throw std::invalid_argument("Trainer: alpha_samples must be finite and >= 0");
+    }
+    m.alpha_samples = config_.rcbc.alpha_samples;
+  }
 
   if (demonstrations != nullptr && !demonstrations->empty()) {
     if (demonstrations->observationSize() != obs_space.size ||
@@ -308,6 +328,8 @@ Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
   }
   if (alg == Algorithm::Constrain2) {
     multiplier_ = LagrangeMultiplier(1, config_.constrain2.multiplier);
+  } else if (m.samplingAlpha()) {
+    multiplier_ = LagrangeMultiplier(static_cast<int>(m.alpha_samples.size()), config_.rcbc.lagrange);
   } else {
     multiplier_ = LagrangeMultiplier(std::max(1, lambda_states), config_.rcbc.lagrange);
   }
@@ -346,6 +368,7 @@ Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
   m.buffer.reset(policy_.inputSize(), policy_.actionSize(), ppo.steps_per_iteration);
   m.raw_action.resize(policy_.actionSize());
   m.perm.resize(ppo.steps_per_iteration);
+  m.pair_alpha.assign(ppo.steps_per_iteration, 0);
 }
 
 Trainer::~Trainer() = default;
@@ -367,8 +390,19 @@ double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state)
     policy_.normalizer().normalize(observation, in);
     return impl_->lambdaNetAt(in);
   }
-  if (multiplier_.numStates() > 1)
+  if (impl_->samplingAlpha()) {
+    int best = 0;
+    for (int k = 1; k < static_cast<int>(impl_->alpha_samples.size()); ++k) {
+      if (std::abs(impl_->alpha_samples[k] - impl_->alpha) <
+          std::abs(impl_->alpha_samples[best] - impl_->alpha)) {
+        best = k;
+      }
+    }
+    return multiplier_.value(best);
+  }
+  if (multiplier_.numStates() > 1) {
     return discrete_state >= 0 ? multiplier_.value(discrete_state) : multiplier_.config().initial;
+  }
   return multiplier_.value();
 }
 
@@ -400,6 +434,7 @@ IterationStats Trainer::iterate() {
   std::vector<double> finished_returns;
   std::vector<int> finished_lengths;
   std::unordered_map<long long, double> finished_by_id;
+  std::vector<int> finished_alpha;
   if (correcting) m.q_old.resize(T);
   buf.size = 0;
   for (int t = 0; t < T; ++t) {
@@ -409,12 +444,14 @@ IterationStats Trainer::iterate() {
       m.episode_return = 0.0;
       m.episode_length = 0;
       ++m.episode_id;
+      if (m.samplingAlpha())
+        m.episode_alpha = uniformIndex(m.alpha_rng, static_cast<int>(m.alpha_samples.size()));
     }
     if (policy_.config().normalize_observations) policy_.normalizer().update(m.step.observation);
     if (tabular && m.step.discrete_state >= 0) {
       m.observation_states.emplace(observationKey(m.step.observation), m.step.discrete_state);
     }
-    policy_.makeInputs(m.step.observation, m.step_input);
+    policy_.makeInputs(m.step.observation, m.inputAlpha(), m.step_input);
     double log_prob = 0.0, value = 0.0;
     policy_.act(m.step_input, m.policy_rng, false, m.env_action, m.raw_action, log_prob, value);
     buf.inputs.col(t) = m.step_input.col(0);
@@ -423,6 +460,7 @@ IterationStats Trainer::iterate() {
     buf.values[t] = static_cast<float>(value);
     buf.discrete_states[t] = m.step.discrete_state;
     buf.episode_ids[t] = m.episode_id;
+    m.pair_alpha[t] = m.episode_alpha;
     if (correcting) {
       // Q_old(s,a) = r + gamma V_old(s'): the old critic with the old (frozen) normaliser.
       m.old_policy->makeInputs(m.step.observation, m.old_input);
@@ -448,7 +486,7 @@ IterationStats Trainer::iterate() {
     buf.truncated[t] = truncated;
     buf.next_values[t] = 0.0f;
     if (truncated) {
-      policy_.makeInputs(m.step.observation, m.step_input);
+      policy_.makeInputs(m.step.observation, m.inputAlpha(), m.step_input);
       buf.next_values[t] = static_cast<float>(policy_.value(m.step_input));
     }
     if (correcting) {
@@ -464,6 +502,7 @@ IterationStats Trainer::iterate() {
       finished_returns.push_back(m.episode_return);
       finished_lengths.push_back(m.episode_length);
       finished_by_id[m.episode_id] = m.episode_return;
+      finished_alpha.push_back(m.episode_alpha);
       m.need_reset = true;
     }
   }
@@ -473,7 +512,7 @@ IterationStats Trainer::iterate() {
     if (t + 1 < T) {
       buf.next_values[t] = buf.values[t + 1];
     } else {
-      policy_.makeInputs(m.step.observation, m.step_input);
+      policy_.makeInputs(m.step.observation, m.inputAlpha(), m.step_input);
       buf.next_values[t] = static_cast<float>(policy_.value(m.step_input));
     }
   }
@@ -548,7 +587,34 @@ IterationStats Trainer::iterate() {
   stats.constraint = kNaN;
   std::vector<double> pair_c(T, kNaN);  // per-pair C (NaN: no estimate)
   double scale = 1.0;
-  if (correcting) {
+  std::vector<double> alpha_c;  // alpha-conditioned training: C per alpha entry (normalised)
+  std::vector<int> alpha_count;
+  if (m.samplingAlpha()) {
+    const int K = static_cast<int>(m.alpha_samples.size());
+    alpha_c.assign(K, 0.0);
+    alpha_count.assign(K, 0);
+    double c_sum = 0.0, threshold_sum = 0.0;
+    for (std::size_t e = 0; e < finished_returns.size(); ++e) {
+      const int k = finished_alpha[e];
+      const double r_hat = m.alpha_samples[k] * rc.r_max;
+      alpha_c[k] += finished_returns[e] - r_hat;
+      ++alpha_count[k];
+      c_sum += finished_returns[e] - r_hat;
+      threshold_sum += r_hat;
+    }
+    for (int k = 0; k < K; ++k) {
+      double sk = 1.0;
+      if (rc.normalization == ConstraintNormalization::RMax) sk = std::abs(rc.r_max);
+      if (rc.normalization == ConstraintNormalization::Threshold)
+        sk = std::abs(m.alpha_samples[k] * rc.r_max);
+      if (!(sk > 1e-12)) sk = 1.0;
+      if (alpha_count[k] > 0) alpha_c[k] /= alpha_count[k] * sk;
+    }
+    if (!finished_returns.empty()) {
+      stats.constraint = c_sum / finished_returns.size();
+      stats.threshold = threshold_sum / finished_returns.size();
+    }
+  } else if (correcting) {
     double c_sum = 0.0, q_old_sum = 0.0;
     for (int t = 0; t < T; ++t) {
       pair_c[t] = buf.returns[t] - m.alpha * m.q_old[t];
@@ -576,7 +642,9 @@ IterationStats Trainer::iterate() {
   if (!(scale > 1e-12)) scale = 1.0;
 
   if (rcbc) {
-    if (tabular) {
+    if (m.samplingAlpha()) {
+      multiplier_.update(alpha_c, alpha_count);
+    } else if (tabular) {
       std::vector<double> c_sum(multiplier_.numStates(), 0.0);
       std::vector<int> count(multiplier_.numStates(), 0);
       for (int t = 0; t < T; ++t) {
@@ -646,6 +714,9 @@ IterationStats Trainer::iterate() {
       m.demo_lambda[j] = static_cast<float>(m.demo_states[j] >= 0 ? multiplier_.value(m.demo_states[j])
                                                                   : multiplier_.config().initial);
     }
+  } else if (m.samplingAlpha()) {
+    for (int t = 0; t < T; ++t) m.pair_lambda[t] = static_cast<float>(multiplier_.value(m.pair_alpha[t]));
+    // demo_lambda unused: each BC sample draws its own alpha entry below.
   } else {
     m.pair_lambda.setConstant(static_cast<float>(multiplier_.value()));
     if (use_demos) m.demo_lambda.setConstant(static_cast<float>(multiplier_.value()));
@@ -710,7 +781,14 @@ IterationStats Trainer::iterate() {
           const int j = uniformIndex(m.batch_rng, D);
           c.inputs.col(k) = m.demo_inputs.col(j);
           c.actions.col(k) = m.demo_actions.col(j);
-          const float l = m.demo_lambda[j];
+          float l = 0.0f;
+          if (m.samplingAlpha()) {
+            const int a = uniformIndex(m.batch_rng, static_cast<int>(m.alpha_samples.size()));
+            c.inputs(obs_size, k) = static_cast<float>(m.alpha_samples[a]);
+            l = static_cast<float>(multiplier_.value(a));
+          } else {
+            l = m.demo_lambda[j];
+          }
           c.weights[k] = rcbc ? 1.0f / (l + 1.0f) : l / (l + 1.0f);
         }
       }
@@ -760,6 +838,11 @@ void Trainer::save(const std::string& path, const std::map<std::string, std::str
   cp.setMeta("threshold", threshold());
   cp.setMeta("alpha_conditioned", policy_.config().alpha_conditioned ? "true" : "false");
   cp.setMeta("multiplier_kind", toString(config_.rcbc.multiplier));
+  if (m.samplingAlpha()) {
+    std::string list;
+    for (double a : m.alpha_samples) list += (list.empty() ? "" : ",") + std::to_string(a);
+    cp.setMeta("alpha_samples", list);
+  }
   cp.setMeta("seed", std::to_string(config_.seed));
   cp.setMeta("iteration", std::to_string(iteration_));
   cp.setMeta("env_steps", std::to_string(env_steps_));
