@@ -71,6 +71,7 @@ struct Params {
   bool synchronous = true;
   double sync_timeout_s = 5.0;     // sync mode: wait this long for an action, then brake
   double timed_timeout_s = 0.010;  // timed mode: stock 10 ms, then reuse the last action
+  int sync_give_up = 12;           // sync mode: end the race after this many timeouts in a row
   std::string bind_address = "0.0.0.0";
   bool verbose = false;
 };
@@ -102,6 +103,7 @@ Params loadParams() {
     p.synchronous = mode != "timed";
     p.sync_timeout_s = GfParmGetNum(h, sect, "sync timeout", nullptr, p.sync_timeout_s);
     p.timed_timeout_s = GfParmGetNum(h, sect, "timed timeout", nullptr, p.timed_timeout_s);
+    p.sync_give_up = static_cast<int>(GfParmGetNum(h, sect, "sync give up", nullptr, p.sync_give_up));
     p.bind_address = GfParmGetStr(h, sect, "bind address", p.bind_address.c_str());
     p.verbose = std::string(GfParmGetStr(h, sect, "verbose", "no")) == "yes";
     GfParmReleaseHandle(h);
@@ -114,6 +116,7 @@ Params loadParams() {
       logLine("ignoring RCBC_SCR_MODE='%s': use sync or timed", m);
   }
   p.sync_timeout_s = envNumber("RCBC_SCR_SYNC_TIMEOUT", p.sync_timeout_s);
+  p.sync_give_up = static_cast<int>(envNumber("RCBC_SCR_SYNC_GIVE_UP", p.sync_give_up));
   if (const char* a = std::getenv("RCBC_SCR_BIND_ADDRESS"); a && *a) p.bind_address = a;
   if (p.base_port < 1 || p.base_port > 65535 - kMaxRobots) {
     logLine("base port %d out of range, using 3001", p.base_port);
@@ -197,6 +200,7 @@ struct Robot {
   std::uint64_t tick = 0;
   double prev_dist = -1.0, dist_raced = 0.0;
   std::uint64_t rejected = 0, timeouts = 0, socket_errors = 0;
+  int idle = 0;     // sync-mode timeouts in a row
   std::string out;  // state string buffer (reused)
 };
 
@@ -205,6 +209,7 @@ TrackGeometry g_geometry;
 tTrack* g_track = nullptr;
 Robot g_robots[kMaxRobots];
 bool g_restart_requested = false;
+bool g_end_requested = false;  // the race is ended because a client is gone
 
 ScrAction safeAction(const ScrAction& last) {
   ScrAction a;
@@ -439,6 +444,7 @@ tRmInfo* raceEngine() {
 void initTrack(int index, tTrack* track, void* /*carHandle*/, void** carParmHandle, tSituation* /*s*/) {
   *carParmHandle = nullptr;     // the car's default setup
   g_restart_requested = false;  // a new race begins
+  g_end_requested = false;
   if (g_track != track) {
     g_track = track;
     g_geometry.build(track);
@@ -490,7 +496,7 @@ void newRace(int index, tCarElt* /*car*/, tSituation* /*s*/) {
 void drive(int index, tCarElt* car, tSituation* s) {
   Robot& r = g_robots[index];
   ++r.tick;
-  if (g_restart_requested || r.fd < 0 || !r.has_client) {
+  if (g_restart_requested || g_end_requested || r.fd < 0 || !r.has_client) {
     applyAction(car, safeAction(r.last));
     return;
   }
@@ -554,6 +560,15 @@ void drive(int index, tCarElt* car, tSituation* s) {
     if (g_params.verbose || r.timeouts <= 3)
       logLine("robot %d: no action within %.3f s (tick %llu)", index, timeout,
               static_cast<unsigned long long>(r.tick));
+    // A client that stays silent is gone: rather than creep on for ever (holding the
+    // port), end the race, so torcs-bin exits and a launcher notices.
+    if (g_params.synchronous && g_params.sync_give_up > 0 && ++r.idle >= g_params.sync_give_up) {
+      logLine("robot %d: no action for %d ticks in a row, ending the race", index, r.idle);
+      g_end_requested = true;
+      s->_raceState = RM_RACE_ENDED;
+    }
+  } else {
+    r.idle = 0;
   }
   r.last = action;
   applyAction(car, action);
@@ -571,7 +586,7 @@ void shutdownRobot(int index) {
   Robot& r = g_robots[index];
   tRmInfo* re = raceEngine();
   const int races = re && re->params ? GfParmGetEltNb(re->params, RM_SECT_RACES) : 0;
-  const bool restart = g_restart_requested && re && re->results && races >= 2;
+  const bool restart = g_restart_requested && !g_end_requested && re && re->results && races >= 2;
   if (re && re->results && races >= 1) {
     // The race XML lists the race twice: setting "current race" to the one before the
     // last makes the engine run it again; setting it to the last ends the event.

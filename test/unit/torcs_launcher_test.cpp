@@ -9,6 +9,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -375,6 +376,78 @@ TEST(TorcsLauncher, RaceEndSendsShutdownAndTorcsExits) {
   EXPECT_GT(s.last_lap_time_s, 0.0);
   ASSERT_TRUE(torcs.waitForExit(10.0));
   EXPECT_TRUE(torcs.lastExit().exited);
+}
+
+TEST(TorcsLauncher, SilentClientEndsTheRaceInSyncMode) {
+  REQUIRE_TORCS();
+  TorcsLaunchOptions o = freeOptions();
+  o.sync_timeout_s = 0.05;
+  o.sync_give_up = 5;
+  TorcsLauncher torcs(o);
+  torcs.start();
+  UdpPeer peer(torcs.port(0));
+  ASSERT_TRUE(peer.identify());
+  // Never answer: every 50 ms the next state comes (the car braking), then the end.
+  std::string last;
+  int states = 0;
+  while (states < 100) {
+    last = peer.raw(5.0);
+    if (last.empty() || last.rfind("***", 0) == 0) break;
+    ++states;
+  }
+  EXPECT_EQ(last.rfind("***shutdown***", 0), 0u) << last;
+  EXPECT_EQ(states, 5);
+  ASSERT_TRUE(torcs.waitForExit(10.0)) << "torcs-bin ends instead of holding its port";
+  EXPECT_TRUE(torcs.lastExit().exited);
+}
+
+// "Gone" for a pid: no such process, or a zombie nobody has reaped yet.
+bool processGone(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  if (!stat) return true;
+  std::string line;
+  std::getline(stat, line);
+  const auto close = line.rfind(')');
+  return close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
+}
+
+TEST(TorcsLauncher, TorcsDoesNotOutliveACrashedOwner) {
+  REQUIRE_TORCS();
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  // The owner never cleans up: give it a run dir this test removes.
+  TorcsLaunchOptions options = freeOptions();
+  options.run_dir =
+      (std::filesystem::temp_directory_path() / ("rcbc-torcs-owner-" + std::to_string(::getpid()))).string();
+  const pid_t owner = ::fork();
+  ASSERT_GE(owner, 0);
+  if (owner == 0) {
+    // The owner starts TORCS and dies without running any destructor.
+    ::close(fds[0]);
+    pid_t torcs_pid = -1;
+    try {
+      auto* torcs = new TorcsLauncher(options);
+      torcs->start();
+      torcs_pid = torcs->pid();
+    } catch (...) {
+    }
+    (void)!::write(fds[1], &torcs_pid, sizeof torcs_pid);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  pid_t torcs_pid = -1;
+  ASSERT_EQ(::read(fds[0], &torcs_pid, sizeof torcs_pid), static_cast<ssize_t>(sizeof torcs_pid));
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(owner, &status, 0);
+  ASSERT_GT(torcs_pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!processGone(torcs_pid) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const bool gone = processGone(torcs_pid);
+  if (!gone) ::kill(torcs_pid, SIGKILL);  // do not leave it behind either way
+  std::filesystem::remove_all(options.run_dir);
+  EXPECT_TRUE(gone) << "torcs-bin " << torcs_pid << " outlived its launcher's process";
 }
 
 TEST(TorcsLauncher, ClearErrors) {

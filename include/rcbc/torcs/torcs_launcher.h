@@ -54,6 +54,11 @@ struct TorcsLaunchOptions {
   int base_port = 3001;         // car idx i listens on UDP base_port + i
   bool synchronous = true;      // TORCS waits for every action (see README)
   double sync_timeout_s = 5.0;  // sync mode: brake when no action comes in time
+  int sync_give_up = 12;        // sync mode: so many timeouts in a row end the race; 0 never
+  // The child gets SIGTERM when the thread that called start() ends (PR_SET_PDEATHSIG), so
+  // a crashed or killed owner leaves no torcs-bin behind holding its ports. Call start()
+  // from a thread that lives as long as TORCS should, or turn this off.
+  bool die_with_parent = true;
   std::string bind_address = "127.0.0.1";
   bool graphics = false;      // false: console mode (-r), no display needed
   std::string run_dir;        // empty: a new dir under $TMPDIR (or /tmp)

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -103,6 +104,7 @@ void TorcsLaunchOptions::validate() const {
     fail("base_port must be in 1024..65535 with room for the cars, got " + std::to_string(base_port));
   if (!(sync_timeout_s > 0) || !std::isfinite(sync_timeout_s))
     fail("sync_timeout_s must be a positive number of seconds");
+  if (sync_give_up < 0) fail("sync_give_up must be >= 0 (0: never give up)");
   in_addr addr{};
   if (inet_pton(AF_INET, bind_address.c_str(), &addr) != 1)
     fail("bind_address '" + bind_address + "' is not an IPv4 address");
@@ -296,6 +298,7 @@ void TorcsLauncher::writeRaceFiles() {
   replaceAll(robotdef, "@BASE_PORT@", std::to_string(options_.base_port));
   replaceAll(robotdef, "@MODE@", options_.synchronous ? "sync" : "timed");
   replaceAll(robotdef, "@SYNC_TIMEOUT@", formatNumber(options_.sync_timeout_s));
+  replaceAll(robotdef, "@SYNC_GIVE_UP@", std::to_string(options_.sync_give_up));
   replaceAll(robotdef, "@BIND_ADDRESS@", options_.bind_address);
   writeFile(run / "data" / "drivers" / kModule / (std::string(kModule) + ".xml"), robotdef);
 }
@@ -352,6 +355,8 @@ void TorcsLauncher::start() {
   int pipefd[2];
   if (pipe2(pipefd, O_CLOEXEC) != 0)
     throw TorcsLaunchError(std::string("TorcsLauncher: pipe2(): ") + std::strerror(errno));
+  const bool die_with_parent = options_.die_with_parent;
+  const pid_t parent = getpid();
   const pid_t child = fork();
   if (child < 0) {
     ::close(pipefd[0]);
@@ -363,6 +368,10 @@ void TorcsLauncher::start() {
     // after fork in practice; the strings were prepared before fork).
     ::close(pipefd[0]);
     setpgid(0, 0);  // own process group: stop() can signal the whole group
+    if (die_with_parent) {
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != parent) _exit(127);  // the parent died before prctl
+    }
     int err = 0;
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (fd >= 0) {
@@ -381,6 +390,7 @@ void TorcsLauncher::start() {
     unsetenv("RCBC_SCR_MODE");
     unsetenv("RCBC_SCR_SYNC_TIMEOUT");
     unsetenv("RCBC_SCR_BIND_ADDRESS");
+    unsetenv("RCBC_SCR_SYNC_GIVE_UP");
     setenv("LD_LIBRARY_PATH", libpath.c_str(), 1);
     if (chdir(data_dir.c_str()) != 0) {
       err = errno;
