@@ -117,6 +117,26 @@ TEST(TrainerTest, PpoLearnsTargetReaching) {
   EXPECT_EQ(eval.lengths[0], 40);
 }
 
+TEST(TrainerTest, RewardNormalisationScalesTheCriticNotTheReportedReturn) {
+  TargetReachEnv env_a, env_b;
+  TrainerConfig cfg;
+  cfg.ppo.steps_per_iteration = 512;
+  Trainer plain(env_a, cfg);
+  cfg.ppo.normalize_rewards = true;
+  Trainer scaled(env_b, cfg);
+  const auto a = plain.iterate();
+  const auto b = scaled.iterate();
+  // Same seed, same first rollout: identical reported returns; returns of about -20 per
+  // episode become O(1) critic targets, so the value loss drops by orders of magnitude.
+  EXPECT_DOUBLE_EQ(a.mean_episode_return, b.mean_episode_return);
+  EXPECT_LT(b.value_loss, a.value_loss / 10.0);
+  TrainerConfig bad = cfg;
+  bad.algorithm = Algorithm::Rcbc;
+  bad.rcbc.estimate = rcbc::rl::ConstraintEstimate::CriticQ;
+  const auto demos = reachDemos();
+  EXPECT_THROW(Trainer(env_a, bad, &demos), std::invalid_argument);
+}
+
 TEST(TrainerTest, RewardShapingChangesBehaviourNotReportedReturn) {
   CorridorEnv env;
   TrainerConfig plain = corridorConfig(Algorithm::Ppo, 2);

@@ -87,7 +87,12 @@ struct PpoConfig {
   double entropy_coef = 0.0;
   double max_grad_norm = 0.5;
   bool normalize_advantages = true;  // per minibatch, as SB3
-  int max_episode_steps = 0;         // > 0: the trainer truncates longer episodes itself
+  // Divide learning rewards by the running std of the discounted return and clip to +-10
+  // (CleanRL's NormalizeReward / SB3 VecNormalize). Episode returns, metrics and the
+  // EpisodeReturn constraint are unaffected; the critic then works in scaled units, so this
+  // cannot be combined with the critic-based constraints (CriticQ, model correction).
+  bool normalize_rewards = false;
+  int max_episode_steps = 0;  // > 0: the trainer truncates longer episodes itself
 };
 
 struct RcbcConfig {

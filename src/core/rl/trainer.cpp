@@ -184,6 +184,9 @@ struct Trainer::Impl {
   Eigen::VectorXf raw_action;
   Eigen::VectorXd env_action;
   std::vector<int> perm;
+  // Reward normalisation: running discounted return and its statistics.
+  double running_return = 0.0;
+  nn::RunningNormalizer return_stats{1};
 
   // Demonstrations.
   Eigen::MatrixXf demo_actions;  // action x D (float)
@@ -254,6 +257,13 @@ Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
   if (needs_demos && (demonstrations == nullptr || demonstrations->empty())) {
     throw std::invalid_argument("Trainer: algorithm " + toString(alg) +
                                 " needs a non-empty demonstration dataset");
+  }
+  if (ppo.normalize_rewards && (alg == Algorithm::Rcbc) &&
+      (config_.rcbc.estimate == ConstraintEstimate::CriticQ || !config_.rcbc.correction_checkpoint.empty())) {
+    throw std::invalid_argument(
+        "Trainer: ppo.normalize_rewards rescales the critic; it cannot be combined with rcbc.estimate "
+        "critic_q or "
+        "rcbc.correction_checkpoint");
   }
   if (alg == Algorithm::PpoRs && !config_.reward_shaping) {
     throw std::invalid_argument("Trainer: ppo_rs needs TrainerConfig::reward_shaping");
@@ -579,6 +589,18 @@ IterationStats Trainer::iterate() {
     }
   }
 
+  if (ppo.normalize_rewards) {
+    // Sequential over the rollout, carrying the discounted return across iterations.
+    Eigen::Matrix<double, 1, 1> ret;
+    for (int t = 0; t < T; ++t) {
+      m.running_return = m.running_return * ppo.gamma + buf.rewards[t];
+      ret(0) = m.running_return;
+      m.return_stats.update(ret);
+      const double scale = 1.0 / std::sqrt(m.return_stats.variance()[0] + 1e-8);
+      buf.rewards[t] = static_cast<float>(std::clamp(buf.rewards[t] * scale, -10.0, 10.0));
+      if (buf.episodeEnds(t)) m.running_return = 0.0;
+    }
+  }
   buf.computeAdvantages(ppo.gamma, ppo.gae_lambda);
 
   // ---- Reward constraint and multiplier update --------------------------------------------
