@@ -26,7 +26,9 @@ if(CATKIN_DEVEL_PREFIX)
 else()
   set(RCBC_TORCS_MODULE_BUILD_DIR "${CMAKE_BINARY_DIR}/torcs")
 endif()
-set(RCBC_TORCS_MODULE_INSTALL_DIR "${CMAKE_INSTALL_PREFIX}/${RCBC_LIB_DESTINATION}/torcs")
+# lib/rcbc/torcs in both layouts (catkin's package lib destination is plain lib/).
+set(RCBC_TORCS_MODULE_INSTALL_REL lib/rcbc/torcs)
+set(RCBC_TORCS_MODULE_INSTALL_DIR "${CMAKE_INSTALL_PREFIX}/${RCBC_TORCS_MODULE_INSTALL_REL}")
 
 # The SCR codec is compiled in, so the module parses SCR exactly like the clients do.
 add_library(rcbc_scr MODULE rcbc_scr.cpp ${PROJECT_SOURCE_DIR}/src/core/torcs/scr_codec.cpp)
@@ -50,7 +52,7 @@ target_link_libraries(rcbc_scr PRIVATE robottools tgf ${CMAKE_DL_LIBS})
 target_link_options(rcbc_scr PRIVATE -Wl,--no-undefined -Wl,--allow-shlib-undefined)
 rcbc_warnings(rcbc_scr)
 
-install(TARGETS rcbc_scr LIBRARY DESTINATION ${RCBC_LIB_DESTINATION}/torcs/drivers/rcbc_scr)
+install(TARGETS rcbc_scr LIBRARY DESTINATION ${RCBC_TORCS_MODULE_INSTALL_REL}/drivers/rcbc_scr)
 
 # TorcsLauncher (core) looks for the module in these directories (torcs_launcher.h).
 # So do its race templates (config/torcs, installed with the package's config/).

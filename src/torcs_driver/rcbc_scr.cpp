@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
@@ -325,19 +326,21 @@ double normPi(double a) {
   return a;
 }
 
-void appendNumbers(std::string& out, const char* name, const double* v, int n, const char* fmt = "%.6g") {
+// Numbers as printf's %.<digits>g would write them (std::to_chars is specified so), but
+// several times faster: formatting was a sixth of the server's time per tick.
+void appendNumbers(std::string& out, const char* name, const double* v, int n, int digits = 6) {
   char buf[40];
   out += '(';
   out += name;
   for (int i = 0; i < n; ++i) {
-    const int k = std::snprintf(buf, sizeof buf, fmt, v[i]);
+    const auto r = std::to_chars(buf, buf + sizeof buf, v[i], std::chars_format::general, digits);
     out += ' ';
-    out.append(buf, k > 0 ? static_cast<std::size_t>(k) : 0);
+    out.append(buf, r.ec == std::errc() ? static_cast<std::size_t>(r.ptr - buf) : 0);
   }
   out += ')';
 }
-void appendNumber(std::string& out, const char* name, double v, const char* fmt = "%.6g") {
-  appendNumbers(out, name, &v, 1, fmt);
+void appendNumber(std::string& out, const char* name, double v, int digits = 6) {
+  appendNumbers(out, name, &v, 1, digits);
 }
 void appendInteger(std::string& out, const char* name, long long v) {
   char buf[40];
@@ -415,7 +418,7 @@ void buildState(int index, Robot& r, tCarElt* car, tSituation* s) {
   appendNumbers(out, "focus", focus, kFocusSensors);
   appendInteger(out, "tick", static_cast<long long>(r.tick));
   const double pose[3] = {car->_pos_X, car->_pos_Y, normPi(car->_yaw)};
-  appendNumbers(out, "pose", pose, 3, "%.9g");
+  appendNumbers(out, "pose", pose, 3, 9);
   if (out.size() > kMaxDatagram - 1) {
     // Cannot happen with %.6g numbers (about 700 bytes); never send a datagram a stock
     // client could not hold.
