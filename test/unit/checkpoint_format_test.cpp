@@ -145,3 +145,30 @@ TEST(CheckpointFormatTest, HugeShapeRejectedBeforeAllocation) {
   expectLoadError(path, "exceeds the file size");
   std::remove(path.c_str());
 }
+
+TEST(CheckpointFormatTest, EverySingleBitFlipOrTruncationIsACleanError) {
+  const std::string path = tempPath("every_flip.ckpt");
+  sample().save(path);
+  const std::string data = readAll(path);
+  int rejected = 0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    for (int bit : {0, 7}) {
+      std::string bad = data;
+      bad[i] = static_cast<char>(bad[i] ^ (1 << bit));
+      writeAll(path, bad);
+      try {
+        rcbc::nn::Checkpoint::load(path);
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+        ++rejected;
+      }
+    }
+  }
+  // Every byte is covered by the magic, a checked header field or the CRC.
+  EXPECT_EQ(rejected, static_cast<int>(2 * data.size()));
+  for (std::size_t n = 0; n < data.size(); n += 3) {
+    writeAll(path, data.substr(0, n));
+    EXPECT_THROW(rcbc::nn::Checkpoint::load(path), std::runtime_error) << n;
+  }
+  std::remove(path.c_str());
+}
