@@ -1,0 +1,426 @@
+// Runs a paper-reproduction experiment from a YAML file: methods x demonstration variants x
+// seeds, one trainer per run, runs spread over the machine's cores. Writes per run a CSV of
+// per-iteration statistics, a checkpoint, and one row of summary.csv with the final
+// deterministic evaluation (return, metrics and, for discrete envs, the visited path).
+//
+//   rosrun rcbc rcbc_experiment config/experiments/gridworld.yaml [--output DIR] [--jobs N]
+//          [--seeds 1,2] [--methods ppo,rcbc_a0.4] [--iterations N] [--quiet]
+//
+// The YAML layout is documented in config/experiments/gridworld.yaml; a method may also carry
+// `shaping: {metric, weight, scale}` (the PPO+RS bonus, rcbc::envs::makeDistanceShaping).
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "rcbc/envs/env_factory.h"
+#include "rcbc/rl/trainer.h"
+#include "rcbc/rl/trainer_options.h"
+#include "rcbc/ros/transition_bag.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Variant {
+  std::string name = "clean";
+  int negate = 0;  // pairs whose actions are negated (the paper's noisy demonstration)
+};
+
+struct Method {
+  std::string name;
+  std::map<std::string, std::string> options;  // dotted trainer options
+  std::string pretrained;                      // method whose checkpoint this one corrects (Eq. 7)
+  // PPO+RS bonus (rcbc::envs::makeDistanceShaping); empty metric: none.
+  std::string shaping_metric;
+  double shaping_weight = 1.0;
+  double shaping_scale = 1.0;
+  bool uses_demonstrations = false;
+};
+
+struct Run {
+  const Method* method;
+  const Variant* variant;
+  std::uint64_t seed;
+  std::string id() const { return method->name + "__" + variant->name + "__seed" + std::to_string(seed); }
+};
+
+struct Experiment {
+  std::string name;
+  std::string env_name;
+  rcbc::envs::EnvOptions env_options;
+  std::string bag;
+  std::string topic = rcbc_ros::kDefaultTransitionTopic;
+  std::vector<Variant> variants;
+  std::vector<std::uint64_t> seeds;
+  std::vector<Method> methods;
+  int iterations = 10;
+  int eval_every = 0;  // > 0: deterministic evaluation every N iterations (CSV columns eval_*)
+  int eval_episodes = 1;
+  int eval_max_steps = 0;
+};
+
+// YAML maps flatten into dotted option keys: {ppo: {gamma: 0.9}} -> "ppo.gamma" = "0.9".
+void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, std::string>& out) {
+  if (node.IsMap()) {
+    for (const auto& kv : node) flatten(kv.second, prefix + kv.first.as<std::string>() + ".", out);
+  } else if (node.IsSequence()) {
+    std::string joined;
+    for (const auto& item : node) joined += (joined.empty() ? "" : ",") + item.as<std::string>();
+    out[prefix.substr(0, prefix.size() - 1)] = joined;
+  } else {
+    out[prefix.substr(0, prefix.size() - 1)] = node.as<std::string>();
+  }
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> items;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+Experiment loadExperiment(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error("experiment file " + path + ": " + e.what());
+  }
+  auto need = [&](const char* key) {
+    if (!root[key])
+      throw std::runtime_error("experiment file " + path + ": missing required key '" + key + "'");
+    return root[key];
+  };
+  Experiment x;
+  x.name = need("name").as<std::string>();
+  const YAML::Node env = need("env");
+  x.env_name = env["name"].as<std::string>();
+  for (const auto& kv : env) {
+    if (kv.first.as<std::string>() != "name")
+      x.env_options[kv.first.as<std::string>()] = kv.second.as<std::string>();
+  }
+  if (root["demonstrations"]) {
+    x.bag = root["demonstrations"]["bag"].as<std::string>();
+    if (root["demonstrations"]["topic"]) x.topic = root["demonstrations"]["topic"].as<std::string>();
+    if (root["demonstrations"]["variants"]) {
+      for (const auto& v : root["demonstrations"]["variants"]) {
+        x.variants.push_back({v["name"].as<std::string>(), v["negate"] ? v["negate"].as<int>() : 0});
+      }
+    }
+  }
+  if (x.variants.empty()) x.variants.push_back(Variant{});
+  for (const auto& s : need("seeds")) x.seeds.push_back(s.as<std::uint64_t>());
+  x.iterations = need("iterations").as<int>();
+  if (root["evaluation"]) {
+    const auto e = root["evaluation"];
+    if (e["every"]) x.eval_every = e["every"].as<int>();
+    if (e["episodes"]) x.eval_episodes = e["episodes"].as<int>();
+    if (e["max_steps"]) x.eval_max_steps = e["max_steps"].as<int>();
+  }
+  std::map<std::string, std::string> common;
+  if (root["common"]) flatten(root["common"], "", common);
+  for (const auto& m : need("methods")) {
+    Method method;
+    method.name = m["name"].as<std::string>();
+    method.options = common;
+    for (const auto& kv : m) {
+      const std::string key = kv.first.as<std::string>();
+      if (key == "name") continue;
+      if (key == "pretrained") {
+        method.pretrained = kv.second.as<std::string>();
+        continue;
+      }
+      if (key == "shaping") {
+        method.shaping_metric = kv.second["metric"].as<std::string>();
+        if (kv.second["weight"]) method.shaping_weight = kv.second["weight"].as<double>();
+        if (kv.second["scale"]) method.shaping_scale = kv.second["scale"].as<double>();
+        continue;
+      }
+      std::map<std::string, std::string> own;
+      flatten(kv.second, key + ".", own);
+      for (auto& [k, v] : own) method.options[k] = v;
+    }
+    // Validate now: a typo fails before hours of training, naming the method.
+    rcbc::rl::TrainerConfig probe;
+    for (const auto& [k, v] : method.options) {
+      try {
+        rcbc::rl::setTrainerOption(probe, k, v);
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error("experiment file " + path + ", method '" + method.name + "': " + e.what());
+      }
+    }
+    const auto a = probe.algorithm;
+    method.uses_demonstrations = a == rcbc::rl::Algorithm::Rcbc || a == rcbc::rl::Algorithm::Constrain2 ||
+                                 a == rcbc::rl::Algorithm::PpoGail;
+    x.methods.push_back(method);
+  }
+  for (const auto& m : x.methods) {
+    if (m.pretrained.empty()) continue;
+    bool found = false;
+    for (const auto& other : x.methods) found |= other.name == m.pretrained && other.pretrained.empty();
+    if (!found) {
+      throw std::runtime_error("experiment file " + path + ", method '" + m.name + "': pretrained method '" +
+                               m.pretrained + "' is not a method of this file (or corrects another itself)");
+    }
+  }
+  if (x.bag.empty()) {
+    for (const auto& m : x.methods) {
+      if (m.uses_demonstrations) {
+        throw std::runtime_error("experiment file " + path + ": method '" + m.name +
+                                 "' needs demonstrations: add demonstrations.bag");
+      }
+    }
+  }
+  return x;
+}
+
+std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  std::ostringstream s;
+  s << std::setprecision(7) << v;
+  return s.str();
+}
+
+class ExperimentRunner {
+ public:
+  ExperimentRunner(Experiment x, std::string base_dir, fs::path out, bool quiet)
+      : x_(std::move(x)), base_dir_(std::move(base_dir)), out_(std::move(out)), quiet_(quiet) {}
+
+  int run(int jobs) {
+    fs::create_directories(out_ / "runs");
+    if (!x_.bag.empty()) {
+      const std::string bag =
+          fs::path(x_.bag).is_absolute() ? x_.bag : (fs::path(base_dir_) / x_.bag).string();
+      rcbc_ros::BagReadReport report;
+      clean_ = rcbc_ros::readTransitionBag(bag, x_.topic, &report);
+      std::cout << "demonstrations: " << report.kept << " pairs in " << clean_.numEpisodes()
+                << " episode(s) from " << bag
+                << (report.skipped
+                        ? ", skipped " + std::to_string(report.skipped) + ": " + report.first_skip_reason
+                        : "")
+                << "\n";
+      for (const auto& v : x_.variants) {
+        demos_[v.name] = v.negate > 0 ? clean_.withNegatedActions(v.negate, 12345) : clean_;
+      }
+    }
+    std::vector<Run> first, second;
+    for (const auto& m : x_.methods) {
+      for (const auto& v : x_.variants) {
+        // A method that ignores demonstrations runs once, under the first variant.
+        if (!m.uses_demonstrations && &v != &x_.variants.front()) continue;
+        for (auto s : x_.seeds) (m.pretrained.empty() ? first : second).push_back({&m, &v, s});
+      }
+    }
+    total_ = static_cast<int>(first.size() + second.size());
+    std::cout << "experiment " << x_.name << ": " << total_ << " runs (" << x_.methods.size() << " methods, "
+              << x_.variants.size() << " demonstration variants, " << x_.seeds.size() << " seeds, "
+              << x_.iterations << " iterations each) on " << jobs << " worker(s); output in " << out_.string()
+              << std::endl;
+    summary_.open(out_ / "summary.csv");
+    summary_ << "method,variant,seed,iterations,env_steps,seconds,final_train_return,eval_return,eval_length";
+    start_ = std::chrono::steady_clock::now();
+    runAll(first, jobs);
+    runAll(second, jobs);
+    const double seconds = elapsed();
+    std::cout << "experiment " << x_.name << ": " << done_ << "/" << total_ << " runs finished, " << failed_
+              << " failed, in " << std::fixed << std::setprecision(1) << seconds << " s; summary "
+              << (out_ / "summary.csv").string() << std::endl;
+    return failed_ == 0 ? 0 : 1;
+  }
+
+ private:
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  void runAll(const std::vector<Run>& runs, int jobs) {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> workers;
+    for (int j = 0; j < std::max(1, jobs); ++j) {
+      workers.emplace_back([&] {
+        for (std::size_t i = next++; i < runs.size(); i = next++) {
+          try {
+            runOne(runs[i]);
+          } catch (const std::exception& e) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            ++failed_;
+            std::cerr << "run " << runs[i].id() << " failed: " << e.what() << std::endl;
+          }
+        }
+      });
+    }
+    for (auto& w : workers) w.join();
+  }
+
+  void runOne(const Run& run) {
+    rcbc::rl::TrainerConfig config;
+    for (const auto& [k, v] : run.method->options) rcbc::rl::setTrainerOption(config, k, v);
+    config.seed = run.seed;
+    if (!run.method->pretrained.empty()) {
+      config.rcbc.correction_checkpoint = (out_ / "runs" /
+                                           (run.method->pretrained + "__" + x_.variants.front().name +
+                                            "__seed" + std::to_string(run.seed) + ".ckpt"))
+                                              .string();
+    }
+    auto env = rcbc::envs::makeEnv(x_.env_name, x_.env_options, base_dir_);
+    auto eval_env = rcbc::envs::makeEnv(x_.env_name, x_.env_options, base_dir_);
+    if (!run.method->shaping_metric.empty()) {
+      config.reward_shaping = rcbc::envs::makeDistanceShaping(
+          *env, run.method->shaping_metric, run.method->shaping_weight, run.method->shaping_scale);
+    }
+    const rcbc::data::DemonstrationDataset* demo =
+        run.method->uses_demonstrations ? &demos_.at(run.variant->name) : nullptr;
+    rcbc::rl::Trainer trainer(*env, config, demo);
+
+    const std::string id = run.id();
+    std::ofstream csv(out_ / "runs" / (id + ".csv"));
+    const auto metric_names = env->metricNames();
+    csv << "iteration,env_steps,episodes,return,length,alpha,threshold,lambda,constraint,bc_loss,policy_loss,"
+           "value_loss,entropy,approx_kl,divergences,steps_per_second";
+    for (const auto& m : metric_names) csv << "," << m;
+    if (x_.eval_every > 0) {
+      csv << ",eval_return";
+      for (const auto& m : metric_names) csv << ",eval_" << m;
+    }
+    csv << "\n";
+    rcbc::rl::IterationStats stats;
+    for (int it = 1; it <= x_.iterations; ++it) {
+      stats = trainer.iterate();
+      csv << stats.iteration << "," << stats.env_steps << "," << stats.episodes << ","
+          << num(stats.mean_episode_return) << "," << num(stats.mean_episode_length) << ","
+          << num(stats.alpha) << "," << num(stats.threshold) << "," << num(stats.lambda) << ","
+          << num(stats.constraint) << "," << num(stats.bc_loss) << "," << num(stats.policy_loss) << ","
+          << num(stats.value_loss) << "," << num(stats.entropy) << "," << num(stats.approx_kl) << ","
+          << stats.divergences << "," << num(stats.steps_per_second);
+      for (double v : stats.metric_means) csv << "," << num(v);
+      if (x_.eval_every > 0) {
+        if (it % x_.eval_every == 0 || it == x_.iterations) {
+          const auto e = trainer.evaluate(*eval_env, x_.eval_episodes, rcbc::deriveSeed(run.seed, 1000 + it),
+                                          x_.eval_max_steps);
+          csv << "," << num(e.meanReturn());
+          for (std::size_t m = 0; m < metric_names.size(); ++m) {
+            double sum = 0;
+            for (const auto& ep : e.metric_means) sum += ep[m];
+            csv << "," << num(e.metric_means.empty() ? NAN : sum / e.metric_means.size());
+          }
+        } else {
+          for (std::size_t m = 0; m <= metric_names.size(); ++m) csv << ",";
+        }
+      }
+      csv << "\n";
+    }
+    csv.close();
+    trainer.save((out_ / "runs" / (id + ".ckpt")).string(),
+                 {{"experiment", x_.name}, {"method", run.method->name}, {"variant", run.variant->name}});
+    const auto final_eval =
+        trainer.evaluate(*eval_env, x_.eval_episodes, rcbc::deriveSeed(run.seed, 999), x_.eval_max_steps);
+
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!header_done_) {
+      for (const auto& m : metric_names) summary_ << ",eval_" << m;
+      summary_ << ",path\n";
+      header_done_ = true;
+    }
+    summary_ << run.method->name << "," << run.variant->name << "," << run.seed << "," << stats.iteration
+             << "," << stats.env_steps << "," << num(elapsed()) << "," << num(stats.mean_episode_return)
+             << "," << num(final_eval.meanReturn()) << ","
+             << (final_eval.lengths.empty() ? 0 : final_eval.lengths.front());
+    for (std::size_t m = 0; m < metric_names.size(); ++m) {
+      double sum = 0;
+      for (const auto& ep : final_eval.metric_means) sum += ep[m];
+      summary_ << "," << num(final_eval.metric_means.empty() ? NAN : sum / final_eval.metric_means.size());
+    }
+    summary_ << ",";
+    if (!final_eval.paths.empty()) {
+      for (std::size_t i = 0; i < final_eval.paths.front().size(); ++i) {
+        summary_ << (i ? " " : "") << final_eval.paths.front()[i];
+      }
+    }
+    summary_ << "\n" << std::flush;
+    ++done_;
+    if (!quiet_) {
+      std::cout << "[" << std::setw(3) << done_ << "/" << total_ << "] " << std::left << std::setw(36) << id
+                << std::right << " eval return " << std::setw(8) << num(final_eval.meanReturn())
+                << "  lambda " << std::setw(8) << num(stats.lambda) << "  " << std::fixed
+                << std::setprecision(1) << elapsed() << " s" << std::defaultfloat << std::endl;
+    }
+  }
+
+  Experiment x_;
+  std::string base_dir_;
+  fs::path out_;
+  bool quiet_;
+  rcbc::data::DemonstrationDataset clean_;
+  std::map<std::string, rcbc::data::DemonstrationDataset> demos_;
+  std::ofstream summary_;
+  bool header_done_ = false;
+  std::mutex mutex_;
+  int total_ = 0, done_ = 0, failed_ = 0;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help") {
+    std::cerr << "usage: rcbc_experiment <experiment.yaml> [--output DIR] [--jobs N] [--seeds 1,2] "
+                 "[--methods a,b] [--iterations N] [--quiet]\n";
+    return 2;
+  }
+  try {
+    const std::string file = argv[1];
+    Experiment x = loadExperiment(file);
+    // Package directory: relative paths in the YAML (layouts, bags) are taken from it.
+    std::string base_dir = fs::absolute(file).parent_path().parent_path().parent_path().string();
+    if (const char* dir = std::getenv("RCBC_PACKAGE_DIR")) base_dir = dir;
+    fs::path out = fs::path("results") / x.name;
+    int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    bool quiet = false;
+    for (int i = 2; i < argc; ++i) {
+      const std::string a = argv[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
+        return argv[++i];
+      };
+      if (a == "--output") {
+        out = value();
+      } else if (a == "--jobs") {
+        jobs = std::stoi(value());
+      } else if (a == "--iterations") {
+        x.iterations = std::stoi(value());
+      } else if (a == "--quiet") {
+        quiet = true;
+      } else if (a == "--seeds") {
+        x.seeds.clear();
+        for (const auto& s : split(value())) x.seeds.push_back(std::stoull(s));
+      } else if (a == "--methods") {
+        const auto keep = split(value());
+        std::vector<Method> kept;
+        for (const auto& m : x.methods) {
+          if (std::find(keep.begin(), keep.end(), m.name) != keep.end()) kept.push_back(m);
+        }
+        if (kept.empty()) throw std::runtime_error("--methods matches no method of " + file);
+        x.methods = kept;
+      } else {
+        throw std::runtime_error("unknown option " + a);
+      }
+    }
+    ExperimentRunner runner(std::move(x), base_dir, out, quiet);
+    return runner.run(jobs);
+  } catch (const std::exception& e) {
+    std::cerr << "rcbc_experiment: " << e.what() << std::endl;
+    return 1;
+  }
+}

@@ -1,0 +1,51 @@
+#include "rcbc/rl/trainer_options.h"
+
+#include <gtest/gtest.h>
+
+using rcbc::rl::setTrainerOption;
+using rcbc::rl::TrainerConfig;
+
+TEST(TrainerOptions, SetsNestedFieldsOfEveryKind) {
+  TrainerConfig c;
+  setTrainerOption(c, "algorithm", "rcbc");
+  setTrainerOption(c, "ppo.learning_rate", "1e-3");
+  setTrainerOption(c, "ppo.epochs", "4");
+  setTrainerOption(c, "policy.hidden_sizes", "32,16");
+  setTrainerOption(c, "policy.normalize_observations", "false");
+  setTrainerOption(c, "rcbc.multiplier", "tabular");
+  setTrainerOption(c, "rcbc.lagrange.update", "pid");
+  setTrainerOption(c, "rcbc.lagrange.kp", "0.5");
+  setTrainerOption(c, "constrain2.epsilon", "1e-10");
+  EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Rcbc);
+  EXPECT_DOUBLE_EQ(c.ppo.learning_rate, 1e-3);
+  EXPECT_EQ(c.ppo.epochs, 4);
+  EXPECT_EQ(c.policy.hidden_sizes, (std::vector<int>{32, 16}));
+  EXPECT_FALSE(c.policy.normalize_observations);
+  EXPECT_EQ(c.rcbc.multiplier, rcbc::rl::MultiplierKind::Tabular);
+  EXPECT_EQ(c.rcbc.lagrange.update, rcbc::rl::MultiplierUpdate::Pid);
+  EXPECT_DOUBLE_EQ(c.rcbc.lagrange.kp, 0.5);
+  EXPECT_DOUBLE_EQ(c.constrain2.epsilon, 1e-10);
+}
+
+TEST(TrainerOptions, RefusesMistakesNamingTheKeyAndChangesNothing) {
+  TrainerConfig c;
+  const double before = c.ppo.learning_rate;
+  auto expectRefused = [&](const std::string& key, const std::string& value, const std::string& fragment) {
+    try {
+      setTrainerOption(c, key, value);
+      ADD_FAILURE() << key << "=" << value << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  expectRefused("ppo.learning_rat", "1", "unknown trainer option 'ppo.learning_rat'");
+  expectRefused("ppo.learning_rate", "fast", "'ppo.learning_rate'");
+  expectRefused("ppo.learning_rate", "-1", "outside");
+  expectRefused("ppo.learning_rate", "nan", "finite");
+  expectRefused("ppo.epochs", "2.5", "integer");
+  expectRefused("rcbc.alpha", "1e400", "'rcbc.alpha'");
+  expectRefused("algorithm", "sac", "'algorithm'");
+  expectRefused("policy.hidden_sizes", "64,-1", "positive");
+  EXPECT_DOUBLE_EQ(c.ppo.learning_rate, before);
+  EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Ppo);
+}
