@@ -16,6 +16,8 @@ TEST(TrainerOptions, SetsNestedFieldsOfEveryKind) {
   setTrainerOption(c, "rcbc.lagrange.update", "pid");
   setTrainerOption(c, "rcbc.lagrange.kp", "0.5");
   setTrainerOption(c, "constrain2.epsilon", "1e-10");
+  setTrainerOption(c, "ppo.normalize_rewards", "true");
+  setTrainerOption(c, "rcbc.alpha_samples", "0.2,0.6, 1.0");
   EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Rcbc);
   EXPECT_DOUBLE_EQ(c.ppo.learning_rate, 1e-3);
   EXPECT_EQ(c.ppo.epochs, 4);
@@ -25,6 +27,8 @@ TEST(TrainerOptions, SetsNestedFieldsOfEveryKind) {
   EXPECT_EQ(c.rcbc.lagrange.update, rcbc::rl::MultiplierUpdate::Pid);
   EXPECT_DOUBLE_EQ(c.rcbc.lagrange.kp, 0.5);
   EXPECT_DOUBLE_EQ(c.constrain2.epsilon, 1e-10);
+  EXPECT_TRUE(c.ppo.normalize_rewards);
+  EXPECT_EQ(c.rcbc.alpha_samples, (std::vector<double>{0.2, 0.6, 1.0}));
 }
 
 TEST(TrainerOptions, RefusesMistakesNamingTheKeyAndChangesNothing) {
@@ -46,6 +50,7 @@ TEST(TrainerOptions, RefusesMistakesNamingTheKeyAndChangesNothing) {
   expectRefused("rcbc.alpha", "1e400", "'rcbc.alpha'");
   expectRefused("algorithm", "sac", "'algorithm'");
   expectRefused("policy.hidden_sizes", "64,-1", "positive");
+  expectRefused("rcbc.alpha_samples", "0.2,x", "not a number");
   EXPECT_DOUBLE_EQ(c.ppo.learning_rate, before);
   EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Ppo);
 }

@@ -57,6 +57,19 @@ std::vector<int> parseSizes(const std::string& key, const std::string& value) {
   return sizes;
 }
 
+std::vector<double> parseReals(const std::string& key, const std::string& value) {
+  std::vector<double> values;
+  std::string item;
+  std::istringstream in(value);
+  while (std::getline(in, item, ',')) {
+    const auto first = item.find_first_not_of(" []");
+    const auto last = item.find_last_not_of(" []");
+    if (first == std::string::npos) continue;
+    values.push_back(parseDouble(key, item.substr(first, last - first + 1)));
+  }
+  return values;
+}
+
 // Typed setters with range checks.
 template <typename Field>
 Setter realField(Field field, double lo, double hi, bool lo_open = false) {
@@ -143,6 +156,7 @@ const std::map<std::string, Setter>& setters() {
     m["ppo.entropy_coef"] = realField(RCBC_FIELD(double, ppo.entropy_coef), 0, kBig);
     m["ppo.max_grad_norm"] = realField(RCBC_FIELD(double, ppo.max_grad_norm), 0, kBig, true);
     m["ppo.normalize_advantages"] = boolField(RCBC_FIELD(bool, ppo.normalize_advantages));
+    m["ppo.normalize_rewards"] = boolField(RCBC_FIELD(bool, ppo.normalize_rewards));
     m["ppo.max_episode_steps"] = intField(RCBC_FIELD(int, ppo.max_episode_steps), 0, kMaxInt);
     m["rcbc.alpha"] = realField(RCBC_FIELD(double, rcbc.alpha), 0, 10);
     m["rcbc.r_max"] = realField(RCBC_FIELD(double, rcbc.r_max), -kBig, kBig);
@@ -156,6 +170,13 @@ const std::map<std::string, Setter>& setters() {
     m["rcbc.multiplier_learning_rate"] =
         realField(RCBC_FIELD(double, rcbc.multiplier_learning_rate), 0, 1, true);
     m["rcbc.multiplier_epochs"] = intField(RCBC_FIELD(int, rcbc.multiplier_epochs), 1, 1000);
+    m["rcbc.alpha_samples"] = [](TrainerConfig& c, const std::string& v) {
+      auto alphas = parseReals("", v);
+      for (double a : alphas) {
+        if (a < 0 || a > 10) throw std::invalid_argument("'" + v + "' holds an alpha outside [0, 10]");
+      }
+      c.rcbc.alpha_samples = std::move(alphas);
+    };
     m["rcbc.correction_checkpoint"] = [](TrainerConfig& c, const std::string& v) {
       c.rcbc.correction_checkpoint = v;
     };
