@@ -156,11 +156,14 @@ TEST(TorcsEnvWithTorcs, DrivesALapRestartsAndRelaunchesAfterTheRaceEnds) {
   std::printf("episode 2: off track after %d steps, trackPos %.3f\n", env.stepsInEpisode(),
               env.state().track_position);
 
-  // Episode 3: no lap limit, so the race's own end (2 laps) comes: ***shutdown***, truncated.
-  TorcsEnvConfig no_lap_limit = config;
-  no_lap_limit.max_laps = 0;
-  TorcsEnv env2(no_lap_limit);
-  launcher.relaunch();  // env2 owns a fresh client; give it a fresh race
+  // Episode 3, in an env that runs its own TORCS (TorcsEnvConfig::launch): no lap limit, so
+  // the race's own end (2 laps) comes: ***shutdown***, truncated.
+  TorcsEnvConfig own;
+  own.client = clientConfig(0);  // host and port come from `launch`
+  own.max_laps = 0;
+  own.launch = options(basePort(3), 2);
+  TorcsEnv env2(own);
+  ASSERT_NE(env2.launcher(), nullptr);
   env2.reset(rng, step);
   steps = 0;
   while (!step.done() && steps < 20000) {
@@ -173,9 +176,9 @@ TEST(TorcsEnvWithTorcs, DrivesALapRestartsAndRelaunchesAfterTheRaceEnds) {
   EXPECT_FALSE(step.terminated);
   EXPECT_EQ(step.metrics[5], 2.0) << "both laps seen before the race ended";
   // The next reset relaunches TORCS through the launcher and starts from the grid.
-  const int launches = launcher.launches();
+  EXPECT_EQ(env2.launcher()->launches(), 1);
   env2.reset(rng, step);
   EXPECT_EQ(env2.relaunches(), 1);
-  EXPECT_EQ(launcher.launches(), launches + 1);
+  EXPECT_EQ(env2.launcher()->launches(), 2);
   EXPECT_EQ(env2.state().tick, 1u);
 }

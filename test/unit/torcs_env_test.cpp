@@ -219,7 +219,7 @@ TEST(TorcsEnv, LapLimitAndStepLimitTruncate) {
     LoopbackServer server;
     std::vector<ScrAction> actions;
     std::thread t([&] {
-      serveEpisode(server, {onAxis(1, 30.0), onAxis(2, 30.0), onAxis(3, 30.0)}, actions);
+      serveEpisode(server, {onAxis(1, 30.0), onAxis(2, 30.0), onAxis(3, 30.0)}, actions, "", 0.05);
     });
     TorcsEnvConfig config = configFor(server.port());
     config.max_steps = 2;

@@ -31,18 +31,21 @@
 //     (***shutdown***) or restarted it on its own.
 // Reset: the first reset performs the handshake; later ones send `meta 1`, wait for
 //   ***restart*** and identify again. When the server ended the race, did not confirm the
-//   restart, or reset_by_relaunch is set, the relaunch callback (TorcsLauncher) brings up a
-//   fresh server first. TORCS races are deterministic: reset() does not use the RNG.
+//   restart, or reset_by_relaunch is set, the relaunch callback (or the env's own
+//   TorcsLauncher, see TorcsEnvConfig::launch) brings up a fresh server first. TORCS races are deterministic:
+//   reset() does not use the RNG.
 // Metrics per step: speed (m/s, speedX), steering (applied, after clamping), steering_change
 //   (|delta steering| vs the previous step; 0 on reset), track_position, distance_raced (m),
 //   laps_completed (in this episode), last_lap_time (s of the latest completed lap; 0 before).
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "rcbc/envs/env.h"
 #include "rcbc/torcs/scr_client.h"
+#include "rcbc/torcs/torcs_launcher.h"
 
 namespace rcbc::envs {
 
@@ -66,6 +69,10 @@ struct TorcsEnvConfig {
   // Brings a fresh server up on client.host:client.port (e.g. TorcsLauncher::relaunch).
   // Needed after ***shutdown***; without it such a reset throws std::runtime_error.
   std::function<void()> relaunch;
+  // When set, the env runs its own TORCS (a TorcsLauncher with these options, started by
+  // the constructor), drives car 0 on 127.0.0.1:launch->base_port (overriding client.host
+  // and client.port) and relaunches it when needed (unless `relaunch` is given).
+  std::optional<torcs::TorcsLaunchOptions> launch;
 };
 
 class TorcsEnv : public Env {
@@ -84,6 +91,8 @@ class TorcsEnv : public Env {
   const torcs::ScrClient& client() const { return *client_; }
   int stepsInEpisode() const { return steps_; }
   int relaunches() const { return relaunches_; }
+  // The env's own TORCS when config.launch was set, else null.
+  torcs::TorcsLauncher* launcher() { return launcher_.get(); }
 
  private:
   void startEpisode();
@@ -91,6 +100,7 @@ class TorcsEnv : public Env {
   void fill(Step& step) const;
 
   TorcsEnvConfig config_;
+  std::unique_ptr<torcs::TorcsLauncher> launcher_;  // declared first: outlives the client
   std::unique_ptr<torcs::ScrClient> client_;
   torcs::ScrState state_;
   torcs::ScrAction action_;

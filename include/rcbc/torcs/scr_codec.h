@@ -3,7 +3,7 @@
 // This is THE one place where SCR units become SI: speeds arrive in km/h and leave as m/s;
 // steering is the normalised SCR command (+1 full left), convertible to radians with
 // kScrSteerFullLockRad. Everything else SCR sends is already SI (m, s, rad, rad/s) except
-// the engine speed (rpm, kept as rpm and named so), damage (points) and fuel (litres).
+// the engine speed (SCR "rpm", kept as sent and named so), damage (points), fuel (litres).
 //
 // Parsing is strict: a malformed or non-finite number, a wrong count of values for a known
 // group, unbalanced parentheses, a duplicate or a missing mandatory group is an error whose

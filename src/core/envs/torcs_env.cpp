@@ -55,9 +55,17 @@ TorcsEnv::TorcsEnv(TorcsEnvConfig config) : config_(std::move(config)) {
     throw std::invalid_argument("TorcsEnv: max_steps, max_laps and no_progress_grace_steps must be >= 0");
   if (!(config_.step_timeout_s > 0.0) || !(config_.restart_timeout_s > 0.0))
     throw std::invalid_argument("TorcsEnv: step_timeout_s and restart_timeout_s must be > 0");
+  if (config_.launch) {
+    launcher_ = std::make_unique<torcs::TorcsLauncher>(*config_.launch);
+    config_.client.host = "127.0.0.1";
+    config_.client.port = launcher_->port(0);
+    if (!config_.relaunch) config_.relaunch = [l = launcher_.get()] { l->relaunch(); };
+  }
   if (config_.reset_by_relaunch && !config_.relaunch)
-    throw std::invalid_argument("TorcsEnv: reset_by_relaunch needs a relaunch callback (TorcsLauncher)");
+    throw std::invalid_argument(
+        "TorcsEnv: reset_by_relaunch needs a relaunch callback or TorcsEnvConfig::launch");
   client_ = std::make_unique<torcs::ScrClient>(config_.client);
+  if (launcher_) launcher_->start();
 }
 
 Space TorcsEnv::observationSpace() const {
