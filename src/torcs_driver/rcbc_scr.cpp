@@ -500,6 +500,8 @@ void drive(int index, tCarElt* car, tSituation* s) {
   Robot& r = g_robots[index];
   ++r.tick;
   if (g_restart_requested || g_end_requested || r.fd < 0 || !r.has_client) {
+    // Before the start signal the engine resets the race state at every step: say it again.
+    if (g_restart_requested || g_end_requested) s->_raceState = RM_RACE_ENDED;
     applyAction(car, safeAction(r.last));
     return;
   }

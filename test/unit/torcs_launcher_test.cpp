@@ -205,11 +205,13 @@ TEST(TorcsLauncher, MetaRestartStartsTheSameRaceAgain) {
     }
     EXPECT_NEAR(s.pose_x_m, x0, 1e-3) << "back on the grid";
     EXPECT_NEAR(s.pose_y_m, y0, 1e-3);
-    for (int i = 0; i < 200; ++i) {
+    // The second episode restarts during the countdown (the first 100 ticks).
+    const int steps = episode == 1 ? 20 : 200;
+    for (int i = 0; i < steps; ++i) {
       peer.send(keepLane(s));
       s = peer.state();
     }
-    EXPECT_GT(std::hypot(s.pose_x_m - x0, s.pose_y_m - y0), 1.0);
+    if (episode != 1) EXPECT_GT(std::hypot(s.pose_x_m - x0, s.pose_y_m - y0), 1.0);
     peer.send("(meta 1)");
     EXPECT_EQ(peer.raw().rfind("***restart***", 0), 0u);
   }
