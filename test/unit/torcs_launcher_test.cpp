@@ -211,7 +211,9 @@ TEST(TorcsLauncher, MetaRestartStartsTheSameRaceAgain) {
       peer.send(keepLane(s));
       s = peer.state();
     }
-    if (episode != 1) EXPECT_GT(std::hypot(s.pose_x_m - x0, s.pose_y_m - y0), 1.0);
+    if (episode != 1) {
+      EXPECT_GT(std::hypot(s.pose_x_m - x0, s.pose_y_m - y0), 1.0);
+    }
     peer.send("(meta 1)");
     EXPECT_EQ(peer.raw().rfind("***restart***", 0), 0u);
   }
