@@ -73,6 +73,7 @@ struct Params {
   double sync_timeout_s = 5.0;     // sync mode: wait this long for an action, then brake
   double timed_timeout_s = 0.010;  // timed mode: stock 10 ms, then reuse the last action
   int sync_give_up = 12;           // sync mode: end the race after this many timeouts in a row
+  int spin_us = 0;                 // poll the socket this long before sleeping in recv
   std::string bind_address = "0.0.0.0";
   bool verbose = false;
 };
@@ -105,6 +106,7 @@ Params loadParams() {
     p.sync_timeout_s = GfParmGetNum(h, sect, "sync timeout", nullptr, p.sync_timeout_s);
     p.timed_timeout_s = GfParmGetNum(h, sect, "timed timeout", nullptr, p.timed_timeout_s);
     p.sync_give_up = static_cast<int>(GfParmGetNum(h, sect, "sync give up", nullptr, p.sync_give_up));
+    p.spin_us = static_cast<int>(GfParmGetNum(h, sect, "spin", nullptr, p.spin_us));
     p.bind_address = GfParmGetStr(h, sect, "bind address", p.bind_address.c_str());
     p.verbose = std::string(GfParmGetStr(h, sect, "verbose", "no")) == "yes";
     GfParmReleaseHandle(h);
@@ -118,6 +120,7 @@ Params loadParams() {
   }
   p.sync_timeout_s = envNumber("RCBC_SCR_SYNC_TIMEOUT", p.sync_timeout_s);
   p.sync_give_up = static_cast<int>(envNumber("RCBC_SCR_SYNC_GIVE_UP", p.sync_give_up));
+  p.spin_us = std::min(std::max(static_cast<int>(envNumber("RCBC_SCR_SPIN_US", p.spin_us)), 0), 10000);
   if (const char* a = std::getenv("RCBC_SCR_BIND_ADDRESS"); a && *a) p.bind_address = a;
   if (p.base_port < 1 || p.base_port > 65535 - kMaxRobots) {
     logLine("base port %d out of range, using 3001", p.base_port);
@@ -268,32 +271,38 @@ enum class Received { Nothing, Datagram, Error };
 Received receive(Robot& r, double timeout_s, char (&buf)[kMaxDatagram + 1], std::size_t& len,
                  sockaddr_in& from, bool& truncated) {
   using Clock = std::chrono::steady_clock;
-  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  const auto now0 = Clock::now();
+  const auto deadline = now0 + std::chrono::duration<double>(timeout_s);
+  // Optionally poll the socket for a few microseconds before sleeping: on an idle machine
+  // that saves a sleep and a wake-up per step; on a busy one it only burns CPU (default 0).
+  const auto spin_until = now0 + std::chrono::microseconds(g_params.spin_us);
+  bool must_wait = timeout_s > 0 && g_params.spin_us <= 0;  // 2 syscalls: poll, recvfrom
   for (;;) {
-    const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
-    int ms = left <= 0 ? 0 : static_cast<int>(std::ceil(left * 1000.0));
-    pollfd pfd{r.fd, POLLIN, 0};
-    const int ready = ::poll(&pfd, 1, ms);
-    if (ready < 0) {
-      if (errno == EINTR) continue;
-      return Received::Error;
+    if (must_wait) {
+      const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
+      if (left <= 0) return Received::Nothing;
+      pollfd pfd{r.fd, POLLIN, 0};
+      const int ready = ::poll(&pfd, 1, static_cast<int>(std::ceil(left * 1000.0)));
+      if (ready < 0 && errno != EINTR) return Received::Error;
+      if (ready == 0) return Received::Nothing;
     }
-    if (ready == 0) return Received::Nothing;
     socklen_t alen = sizeof from;
-    const ssize_t n =
-        ::recvfrom(r.fd, buf, kMaxDatagram, MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &alen);
-    if (n < 0) {
-      if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) continue;
-      // ECONNREFUSED and friends (an ICMP error from an earlier send): not fatal.
-      if (errno == ECONNREFUSED) continue;
-      return Received::Error;
+    const ssize_t n = ::recvfrom(r.fd, buf, kMaxDatagram, MSG_TRUNC | MSG_DONTWAIT,
+                                 reinterpret_cast<sockaddr*>(&from), &alen);
+    if (n >= 0) {
+      truncated = static_cast<std::size_t>(n) > kMaxDatagram;
+      len = truncated ? kMaxDatagram : static_cast<std::size_t>(n);
+      buf[len] = '\0';
+      // Strip the trailing NUL(s) a C client may send with its string.
+      while (len > 0 && buf[len - 1] == '\0') --len;
+      return Received::Datagram;
     }
-    truncated = static_cast<std::size_t>(n) > kMaxDatagram;
-    len = truncated ? kMaxDatagram : static_cast<std::size_t>(n);
-    buf[len] = '\0';
-    // Strip the trailing NUL(s) a C client may send with its string.
-    while (len > 0 && buf[len - 1] == '\0') --len;
-    return Received::Datagram;
+    // ECONNREFUSED (an ICMP error from an earlier send) is not fatal.
+    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR && errno != ECONNREFUSED)
+      return Received::Error;
+    const auto now = Clock::now();
+    if (now >= deadline) return Received::Nothing;
+    must_wait = now >= spin_until;
   }
 }
 
