@@ -11,8 +11,8 @@
 #include <arpa/inet.h>
 #include <dlfcn.h>
 #include <netinet/in.h>
-#include <poll.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <car.h>
@@ -24,7 +24,6 @@
 
 #include <array>
 #include <cerrno>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
@@ -35,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "number_format.h"
 #include "rcbc/torcs/scr_codec.h"
 #include "track_strip.h"
 
@@ -204,8 +204,9 @@ struct Robot {
   std::uint64_t tick = 0;
   double prev_dist = -1.0, dist_raced = 0.0;
   std::uint64_t rejected = 0, timeouts = 0, socket_errors = 0;
-  int idle = 0;     // sync-mode timeouts in a row
-  std::string out;  // state string buffer (reused)
+  int idle = 0;              // sync-mode timeouts in a row
+  double rcvtimeo_s = -1.0;  // the socket's SO_RCVTIMEO, -1 unknown
+  std::string out;           // state string buffer (reused)
 };
 
 Params g_params;
@@ -268,6 +269,20 @@ enum class Received { Nothing, Datagram, Error };
 
 // Waits up to timeout_s for one datagram; buf receives it NUL-terminated (at most
 // kMaxDatagram bytes; `truncated` tells when it was longer).
+// Sets the socket's receive timeout (SO_RCVTIMEO) unless the one it has is at most 2 %
+// (+0.2 ms) longer: callers ask for "the timeout minus the microseconds already spent",
+// which must not cost a syscall every tick.
+bool setReceiveTimeout(Robot& r, double timeout_s) {
+  if (r.rcvtimeo_s >= timeout_s && r.rcvtimeo_s <= timeout_s * 1.02 + 2e-4) return true;
+  timeval tv{};
+  tv.tv_sec = static_cast<time_t>(timeout_s);
+  tv.tv_usec = static_cast<suseconds_t>((timeout_s - static_cast<double>(tv.tv_sec)) * 1e6);
+  if (tv.tv_sec == 0 && tv.tv_usec == 0) tv.tv_usec = 1;  // 0 would mean "block for ever"
+  if (::setsockopt(r.fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) != 0) return false;
+  r.rcvtimeo_s = timeout_s;
+  return true;
+}
+
 Received receive(Robot& r, double timeout_s, char (&buf)[kMaxDatagram + 1], std::size_t& len,
                  sockaddr_in& from, bool& truncated) {
   using Clock = std::chrono::steady_clock;
@@ -276,18 +291,14 @@ Received receive(Robot& r, double timeout_s, char (&buf)[kMaxDatagram + 1], std:
   // Optionally poll the socket for a few microseconds before sleeping: on an idle machine
   // that saves a sleep and a wake-up per step; on a busy one it only burns CPU (default 0).
   const auto spin_until = now0 + std::chrono::microseconds(g_params.spin_us);
-  bool must_wait = timeout_s > 0 && g_params.spin_us <= 0;  // 2 syscalls: poll, recvfrom
+  // Waiting is one blocking recvfrom with SO_RCVTIMEO: every syscall costs (most of the
+  // server's time per tick is in the kernel).
+  bool block = timeout_s > 0 && g_params.spin_us <= 0;
+  double wait_s = timeout_s;
   for (;;) {
-    if (must_wait) {
-      const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
-      if (left <= 0) return Received::Nothing;
-      pollfd pfd{r.fd, POLLIN, 0};
-      const int ready = ::poll(&pfd, 1, static_cast<int>(std::ceil(left * 1000.0)));
-      if (ready < 0 && errno != EINTR) return Received::Error;
-      if (ready == 0) return Received::Nothing;
-    }
+    if (block && !setReceiveTimeout(r, wait_s)) return Received::Error;
     socklen_t alen = sizeof from;
-    const ssize_t n = ::recvfrom(r.fd, buf, kMaxDatagram, MSG_TRUNC | MSG_DONTWAIT,
+    const ssize_t n = ::recvfrom(r.fd, buf, kMaxDatagram, MSG_TRUNC | (block ? 0 : MSG_DONTWAIT),
                                  reinterpret_cast<sockaddr*>(&from), &alen);
     if (n >= 0) {
       truncated = static_cast<std::size_t>(n) > kMaxDatagram;
@@ -300,9 +311,11 @@ Received receive(Robot& r, double timeout_s, char (&buf)[kMaxDatagram + 1], std:
     // ECONNREFUSED (an ICMP error from an earlier send) is not fatal.
     if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR && errno != ECONNREFUSED)
       return Received::Error;
+    if (block && (errno == EAGAIN || errno == EWOULDBLOCK)) return Received::Nothing;  // timed out
     const auto now = Clock::now();
     if (now >= deadline) return Received::Nothing;
-    must_wait = now >= spin_until;
+    block = now >= spin_until;
+    wait_s = std::chrono::duration<double>(deadline - now).count();
   }
 }
 
@@ -335,16 +348,15 @@ double normPi(double a) {
   return a;
 }
 
-// Numbers as printf's %.<digits>g would write them (std::to_chars is specified so), but
-// several times faster: formatting was a sixth of the server's time per tick.
+// Numbers as the stock server writes them (%.6g), by formatGeneral: formatting is the
+// largest part of the module's own time per tick.
 void appendNumbers(std::string& out, const char* name, const double* v, int n, int digits = 6) {
   char buf[40];
   out += '(';
   out += name;
   for (int i = 0; i < n; ++i) {
-    const auto r = std::to_chars(buf, buf + sizeof buf, v[i], std::chars_format::general, digits);
     out += ' ';
-    out.append(buf, r.ec == std::errc() ? static_cast<std::size_t>(r.ptr - buf) : 0);
+    out.append(buf, static_cast<std::size_t>(rcbc::torcs_driver::formatGeneral(v[i], digits, buf)));
   }
   out += ')';
 }
