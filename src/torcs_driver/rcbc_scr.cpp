@@ -239,8 +239,8 @@ bool openSocket(int index, Robot& r) {
     logLine("robot %d: socket() failed: %s", index, std::strerror(errno));
     return false;
   }
-  const int one = 1;
-  ::setsockopt(r.fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  // No SO_REUSEADDR: UDP has no TIME_WAIT to skip, and with it a second server could bind
+  // the same port and silently take half of the datagrams.
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<std::uint16_t>(g_params.base_port + index));
