@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -336,6 +337,26 @@ TEST(TorcsLauncher, TwoCarsInOneRaceSeeEachOther) {
   EXPECT_NE(s0.race_position, s1.race_position);
 }
 
+TEST(TorcsLauncher, StockRobotsRaceAsOpponents) {
+  REQUIRE_TORCS();
+  TorcsLaunchOptions o = freeOptions();
+  o.opponents = {{"bt", 0}};
+  TorcsLauncher torcs(o);
+  torcs.start();
+  UdpPeer peer(torcs.port(0));
+  ASSERT_TRUE(peer.identify()) << torcs.logTail();
+  ScrState s = peer.state();
+  double nearest = 200;
+  for (double v : s.opponents_m) nearest = std::min(nearest, v);
+  EXPECT_LT(nearest, 50.0) << "bt is on the grid next to us";
+  // We stand still; bt drives off and leads.
+  for (int i = 0; i < 400; ++i) {
+    peer.send(drive(0, 1, 0));
+    s = peer.state();
+  }
+  EXPECT_EQ(s.race_position, 2);
+}
+
 TEST(TorcsLauncher, TimedModeDoesNotWait) {
   REQUIRE_TORCS();
   TorcsLaunchOptions o = freeOptions();
@@ -483,6 +504,30 @@ TEST(TorcsLauncher, ClearErrors) {
       ADD_FAILURE() << "a missing module was accepted";
     } catch (const TorcsLaunchError& e) {
       EXPECT_NE(std::string(e.what()).find("rcbc_scr.so"), std::string::npos) << e.what();
+    }
+  }
+  if (haveTorcs()) {
+    o = freeOptions();
+    o.graphics = true;
+    const char* display = std::getenv("DISPLAY");
+    const std::string saved = display ? display : "";
+    ::unsetenv("DISPLAY");
+    try {
+      TorcsLauncher(o).start();
+      ADD_FAILURE() << "graphics without a display was accepted";
+    } catch (const TorcsLaunchError& e) {
+      EXPECT_NE(std::string(e.what()).find("DISPLAY"), std::string::npos) << e.what();
+    }
+    if (display) ::setenv("DISPLAY", saved.c_str(), 1);
+  }
+  o = freeOptions();
+  o.opponents = {{"no_such_robot", 0}};
+  if (haveTorcs()) {
+    try {
+      TorcsLauncher(o).start();
+      ADD_FAILURE() << "a missing opponent module was accepted";
+    } catch (const TorcsLaunchError& e) {
+      EXPECT_NE(std::string(e.what()).find("no_such_robot"), std::string::npos) << e.what();
     }
   }
   o = freeOptions();
