@@ -357,6 +357,21 @@ TEST(TorcsLauncher, StockRobotsRaceAsOpponents) {
   EXPECT_EQ(s.race_position, 2);
 }
 
+TEST(TorcsLauncher, InheritedModuleOverridesAreIgnored) {
+  REQUIRE_TORCS();
+  TorcsLaunchOptions o = freeOptions();
+  ::setenv("RCBC_SCR_BASE_PORT", std::to_string(o.base_port + 5).c_str(), 1);
+  ::setenv("RCBC_SCR_MODE", "timed", 1);
+  TorcsLauncher torcs(o);
+  torcs.start();
+  ::unsetenv("RCBC_SCR_BASE_PORT");
+  ::unsetenv("RCBC_SCR_MODE");
+  UdpPeer peer(torcs.port(0));
+  ASSERT_TRUE(peer.identify()) << "the launcher's port, not the environment's\n" << torcs.logTail();
+  peer.state();
+  EXPECT_FALSE(peer.receive(0.2).has_value()) << "still synchronous";
+}
+
 TEST(TorcsLauncher, TimedModeDoesNotWait) {
   REQUIRE_TORCS();
   TorcsLaunchOptions o = freeOptions();

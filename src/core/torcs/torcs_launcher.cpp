@@ -350,6 +350,20 @@ void TorcsLauncher::start() {
                               (envOr("LD_LIBRARY_PATH").empty() ? "" : ":" + envOr("LD_LIBRARY_PATH"));
   const std::string data_dir = (run / "data").string();
   const std::string log = logPath();
+  // The child's environment, built here: after fork() in a process that may have other
+  // threads only async-signal-safe calls are allowed (no setenv, no malloc). The module's
+  // parameters come from the robotdef we wrote; inherited RCBC_SCR_* overrides would
+  // silently change ports or modes, so they are dropped.
+  std::vector<std::string> env_strings;
+  for (char** e = environ; e && *e; ++e) {
+    const std::string kv(*e);
+    if (kv.rfind("RCBC_SCR_", 0) == 0 || kv.rfind("LD_LIBRARY_PATH=", 0) == 0) continue;
+    env_strings.push_back(kv);
+  }
+  env_strings.push_back("LD_LIBRARY_PATH=" + libpath);
+  std::vector<char*> envp;
+  for (auto& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
 
   // exec failures come back through a close-on-exec pipe.
   int pipefd[2];
@@ -364,8 +378,7 @@ void TorcsLauncher::start() {
     throw TorcsLaunchError(std::string("TorcsLauncher: fork(): ") + std::strerror(errno));
   }
   if (child == 0) {
-    // Child: only async-signal-safe calls until exec (plus setenv, safe single-threaded
-    // after fork in practice; the strings were prepared before fork).
+    // Child: only async-signal-safe calls until exec; everything was prepared before fork.
     ::close(pipefd[0]);
     setpgid(0, 0);  // own process group: stop() can signal the whole group
     if (die_with_parent) {
@@ -384,18 +397,10 @@ void TorcsLauncher::start() {
       dup2(devnull, STDIN_FILENO);
       ::close(devnull);
     }
-    // The module's parameters come from the robotdef we wrote; inherited overrides would
-    // silently change ports or modes.
-    unsetenv("RCBC_SCR_BASE_PORT");
-    unsetenv("RCBC_SCR_MODE");
-    unsetenv("RCBC_SCR_SYNC_TIMEOUT");
-    unsetenv("RCBC_SCR_BIND_ADDRESS");
-    unsetenv("RCBC_SCR_SYNC_GIVE_UP");
-    setenv("LD_LIBRARY_PATH", libpath.c_str(), 1);
     if (chdir(data_dir.c_str()) != 0) {
       err = errno;
     } else {
-      execv(argv[0], argv.data());
+      execve(argv[0], argv.data(), envp.data());
       err = errno;
     }
     (void)!::write(pipefd[1], &err, sizeof err);
