@@ -31,7 +31,7 @@ find_package(mujoco REQUIRED)
 find_package(Threads REQUIRED)
 
 set(RCBC_ROS_COMPONENTS roscpp rosbag std_msgs geometry_msgs nav_msgs diagnostic_msgs
-    diagnostic_updater tf2 tf2_ros rosgraph_msgs)
+    diagnostic_updater tf2 tf2_ros rosgraph_msgs std_srvs)
 
 if(NOT RCBC_CORE_ONLY)
   find_package(catkin REQUIRED COMPONENTS ${RCBC_ROS_COMPONENTS} message_generation)

@@ -26,6 +26,7 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>eigen</depend>
   <depend>mujoco</depend>
   <depend>yaml-cpp</depend>

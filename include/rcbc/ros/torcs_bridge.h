@@ -1,0 +1,176 @@
+#pragma once
+// TorcsBridge: the ROS node that owns the link to TORCS (torcs_bridge_node).
+//
+// It starts TORCS through rcbc::torcs::TorcsLauncher (or connects to any SCR server), runs
+// the SCR loop, and for every state it
+//   1. publishes /clock (simulated time = tick x 20 ms), vehicle/state (SI units) and the
+//      odom -> base_link transform (when the server sends a pose);
+//   2. in synchronous mode, waits up to ~sync_command_wait (wall time) for the command that
+//      answers this state: a vehicle/command received after the state was published whose
+//      header.stamp is not older than the state's stamp (drivers copy the state's stamp);
+//   3. sends one action: the latest command, unless the watchdog holds the car.
+// Watchdog: the car is braked (~timeout_brake) with the wheel centred when no command was
+// ever received, when the latest one was non-finite, or when it is older than
+// ~command_timeout. Command age is measured in simulated time (receipt tick to current
+// tick), so the timeout means the same whatever the real-time factor. Non-finite commands
+// are rejected and counted; out-of-range ones are clamped and counted.
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <rcbc/VehicleCommand.h>
+#include <rcbc/VehicleState.h>
+
+#include "rcbc/torcs/scr_client.h"
+
+namespace rcbc::torcs {
+class TorcsLauncher;
+}
+
+namespace rcbc_ros {
+
+// Every parameter of the node, read once at start (see readTorcsBridgeParameters).
+struct TorcsBridgeParameters {
+  // TORCS process
+  bool launch_torcs = true;             // ~launch_torcs: start TORCS here, else connect to host:port
+  std::string track = "g-track-1";      // ~track: TORCS track name (a dir under tracks/<category>/)
+  std::string track_category = "road";  // ~track_category: road, oval or dirt
+  int laps = 3;                         // ~laps: race length; the server says ***shutdown*** after it
+  bool headless = true;                 // ~headless: console mode (no display, faster than real time)
+  // SCR link
+  std::string host = "127.0.0.1";   // ~host (ignored when launching: always localhost)
+  int port = 3001;                  // ~port: SCR port (3001 + robot index)
+  bool synchronous = true;          // ~synchronous: the server waits for every action
+  double handshake_timeout = 10.0;  // ~handshake_timeout (s, wall)
+  double receive_timeout = 1.0;     // ~receive_timeout (s, wall): no state this long = link lost
+  // Pacing (synchronous mode)
+  double sync_command_wait = 0.02;  // ~sync_command_wait (s, wall): wait for the answer
+  double real_time_factor = 0.0;    // ~real_time_factor: cap of sim/wall speed, 0 = none
+  // Commands and watchdog
+  double command_timeout = 0.2;  // ~command_timeout (s, simulated)
+  double timeout_brake = 1.0;    // ~timeout_brake: brake applied by the watchdog (0..1)
+  bool automatic_gear = true;    // ~automatic_gear: gear 0 in a command = the bridge shifts
+  // Outputs
+  bool publish_clock = true;             // ~publish_clock
+  bool publish_tf = true;                // ~publish_tf
+  std::string odom_frame = "odom";       // ~odom_frame
+  std::string base_frame = "base_link";  // ~base_frame
+  double diagnostic_period = 1.0;        // ~diagnostic_period (s, wall)
+  // Race end
+  bool exit_at_race_end = false;  // ~exit_at_race_end: shut the node down at ***shutdown***
+};
+
+// Reads the private parameters of `nh` (a "~" NodeHandle). Throws std::invalid_argument
+// naming the parameter, its value and the accepted range when one is out of range or has
+// the wrong type.
+TorcsBridgeParameters readTorcsBridgeParameters(const ros::NodeHandle& nh);
+
+class TorcsBridge {
+ public:
+  // Reads and checks the parameters (throws std::invalid_argument), advertises topics and
+  // the ~restart service. Does not contact TORCS yet: run() does.
+  TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh);
+  ~TorcsBridge();
+  TorcsBridge(const TorcsBridge&) = delete;
+  TorcsBridge& operator=(const TorcsBridge&) = delete;
+
+  // Starts TORCS when asked, then runs the SCR loop until ros::ok() turns false (or the race
+  // ends with ~exit_at_race_end). Callbacks must be served by another thread meanwhile
+  // (torcs_bridge_node runs an AsyncSpinner): this thread is the SCR loop.
+  void run();
+
+  const TorcsBridgeParameters& parameters() const { return params_; }
+
+ private:
+  struct Counters {
+    std::uint64_t states = 0;                // states published
+    std::uint64_t commands = 0;              // commands received
+    std::uint64_t rejected_commands = 0;     // non-finite commands
+    std::uint64_t clamped_commands = 0;      // commands with a field clamped into range
+    std::uint64_t watchdog_actions = 0;      // actions where the watchdog held the car
+    std::uint64_t answered_in_time = 0;      // sync: the answer arrived within the wait
+    std::uint64_t answer_waits_expired = 0;  // sync: stepped without the answer
+    std::uint64_t reconnects = 0;
+    std::uint64_t relaunches = 0;
+    std::uint64_t restarts = 0;
+  };
+
+  void commandCallback(const rcbc::VehicleCommand::ConstPtr& msg);
+  bool restartCallback(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+
+  // Brings the link up (launching or relaunching TORCS when this node owns it). Returns
+  // false when ros::ok() turned false first.
+  bool establishLink(bool relaunch);
+  // Publishes clock, state and tf for `state`; returns its simulated time.
+  ros::Time publishState(const rcbc::torcs::ScrState& state);
+  // Waits (bounded) for the command answering the state stamped `stamp`.
+  void waitForAnswer(const ros::Time& stamp);
+  // The action for the current tick, from the latest command or the watchdog.
+  rcbc::torcs::ScrAction chooseAction(const rcbc::torcs::ScrState& state, const ros::Time& now);
+  void paceRealTime(const ros::Time& sim_now);
+  void performRestart();
+  void diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void diagnoseRate(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void diagnoseCommands(diagnostic_updater::DiagnosticStatusWrapper& stat);
+
+  ros::NodeHandle nh_, private_nh_;
+  TorcsBridgeParameters params_;
+  ros::Publisher state_pub_, clock_pub_, applied_pub_;
+  ros::Subscriber command_sub_;
+  ros::ServiceServer restart_srv_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  diagnostic_updater::Updater updater_;
+
+  std::unique_ptr<rcbc::torcs::TorcsLauncher> launcher_;
+  std::unique_ptr<rcbc::torcs::ScrClient> client_;
+
+  // Simulated time: tick x 20 ms plus an offset that keeps /clock monotonic across restarts
+  // (ticks start from 0 again in a new race).
+  double sim_offset_s_ = 0.0;
+  double last_sim_s_ = -1.0;
+  bool last_sim_session_start_pending_ = true;  // the next state starts a new session
+  std::uint64_t own_tick_ = 0;                  // tick count for servers that send no (tick N)
+  bool has_gear_ = false;
+  int gear_ = 1;  // gear engaged by the automatic gearbox
+  std::uint64_t last_shift_tick_ = 0;
+  std::string link_state_ = "not connected";
+  ros::WallTime pace_wall_start_;
+  double pace_sim_start_ = -1.0;
+
+  // Shared with the callback threads (mutex_).
+  std::mutex mutex_;
+  std::condition_variable answer_cv_;
+  rcbc::torcs::ScrAction command_action_;  // the latest command, checked
+  bool has_command_ = false;               // a command has been received at all
+  bool command_valid_ = false;             // the latest command was finite
+  double command_receipt_sim_s_ = 0.0;     // simulated time when it was received
+  ros::WallTime command_receipt_wall_;
+  double published_sim_s_ = -1.0;  // sim time of the last published state
+  ros::Time awaited_stamp_;        // stamp of the state waiting for its answer
+  bool awaiting_answer_ = false;
+  bool answered_ = false;
+  std::string last_reject_reason_, last_clamp_reason_;
+  Counters counters_;
+  double last_command_age_s_ = -1.0;
+  bool watchdog_active_ = true;
+  // ~restart handshake between the service thread and the loop.
+  bool restart_requested_ = false;
+  bool restart_done_ = false;
+  bool restart_ok_ = false;
+  std::string restart_message_;
+  std::condition_variable restart_cv_;
+
+  // Rates for diagnostics: counts at the previous report.
+  std::uint64_t rate_states_prev_ = 0;
+  double rate_sim_prev_ = -1.0;
+  ros::WallTime rate_wall_prev_;
+};
+
+}  // namespace rcbc_ros

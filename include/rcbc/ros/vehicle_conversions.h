@@ -1,0 +1,54 @@
+#pragma once
+// rcbc/VehicleState and rcbc/VehicleCommand <-> the SCR types of rcbc::torcs.
+// ScrState is already in SI units (scr_codec.h is the one place SCR units become SI), so the
+// state conversion is a copy by name. The command conversion is the bridge's safety check:
+// a non-finite field rejects the whole command (a clamp would not catch NaN), finite values
+// outside their range are clamped, and the outcome says which.
+#include <string>
+
+#include <rcbc/VehicleCommand.h>
+#include <rcbc/VehicleState.h>
+
+#include "rcbc/torcs/scr_codec.h"
+
+namespace rcbc_ros {
+
+// Fills every field of `msg` from `state` except the header (the caller stamps it: the
+// bridge uses the simulated time of the tick). tick is the state's own tick when it has one,
+// otherwise `fallback_tick` (stock SCR servers send none).
+void toMsg(const rcbc::torcs::ScrState& state, rcbc::VehicleState& msg, std::uint64_t fallback_tick = 0);
+// The inverse, for tests and tools that replay recorded states: fields the message does not
+// carry (focus, fuel, opponents, race position, z) are left at their defaults. Throws
+// std::invalid_argument when track_edges or wheel_spin does not hold exactly 19 and 4 values.
+rcbc::torcs::ScrState fromMsg(const rcbc::VehicleState& msg);
+
+// What checkCommand did with a command.
+enum class CommandCheck {
+  Accepted,  // every field finite and in range
+  Clamped,   // finite, but at least one field was outside its range and was clamped
+  Rejected,  // a non-finite field: nothing of this command may reach the car
+};
+const char* toString(CommandCheck check);
+
+// Command ranges (VehicleCommand.msg).
+inline constexpr int kMinGear = -1;
+inline constexpr int kMaxGear = 6;
+
+// Checks `command` and writes the action it asks for into `action` (steering, throttle,
+// brake, clutch, gear; focus and meta are set to 0). On Rejected, `action` is untouched and
+// `reason` names the field; on Clamped, `reason` names the first clamped field. Gear 0 is
+// passed through (the bridge's automatic gearbox may replace it).
+CommandCheck checkCommand(const rcbc::VehicleCommand& command, rcbc::torcs::ScrAction& action,
+                          std::string* reason = nullptr);
+
+// The action that holds the car: no throttle, `brake` (0..1) applied, wheel centred, clutch
+// released, keeping `gear` (a gear change while braking would only upset the car).
+rcbc::torcs::ScrAction safeAction(double brake, int gear);
+
+// Automatic gearbox: the shift points of the SCR championship's sample driver
+// (SimpleDriver), one shift per call. Returns the gear to engage from `current_gear` at
+// `rpm`: 1 from neutral or reverse, up above the up-shift rpm of the gear, down below its
+// down-shift rpm.
+int automaticGear(int current_gear, double rpm);
+
+}  // namespace rcbc_ros

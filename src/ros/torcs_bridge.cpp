@@ -1,0 +1,503 @@
+#include "rcbc/ros/torcs_bridge.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <rosgraph_msgs/Clock.h>
+
+#include "rcbc/ros/private_parameters.h"
+#include "rcbc/ros/vehicle_conversions.h"
+#include "rcbc/torcs/torcs_launcher.h"
+
+namespace rcbc_ros {
+
+using rcbc::torcs::ScrAction;
+using rcbc::torcs::ScrClient;
+using rcbc::torcs::ScrState;
+
+namespace {
+
+constexpr double kTickSeconds = 0.02;                 // one SCR game tick of simulated time
+constexpr std::uint64_t kMinTicksBetweenShifts = 10;  // the gearbox needs time to engage
+
+constexpr const char* kWhere = "config/torcs_bridge.yaml or the launch file";
+
+}  // namespace
+
+TorcsBridgeParameters readTorcsBridgeParameters(const ros::NodeHandle& nh) {
+  TorcsBridgeParameters p;
+  p.launch_torcs = readParameter(nh, "launch_torcs", p.launch_torcs);
+  p.track = readParameter(nh, "track", p.track);
+  p.track_category = readParameter(nh, "track_category", p.track_category);
+  p.laps = readParameter(nh, "laps", p.laps);
+  p.headless = readParameter(nh, "headless", p.headless);
+  p.host = readParameter(nh, "host", p.host);
+  p.port = readParameter(nh, "port", p.port);
+  p.synchronous = readParameter(nh, "synchronous", p.synchronous);
+  p.handshake_timeout = readParameter(nh, "handshake_timeout", p.handshake_timeout);
+  p.receive_timeout = readParameter(nh, "receive_timeout", p.receive_timeout);
+  p.sync_command_wait = readParameter(nh, "sync_command_wait", p.sync_command_wait);
+  p.real_time_factor = readParameter(nh, "real_time_factor", p.real_time_factor);
+  p.command_timeout = readParameter(nh, "command_timeout", p.command_timeout);
+  p.timeout_brake = readParameter(nh, "timeout_brake", p.timeout_brake);
+  p.automatic_gear = readParameter(nh, "automatic_gear", p.automatic_gear);
+  p.publish_clock = readParameter(nh, "publish_clock", p.publish_clock);
+  p.publish_tf = readParameter(nh, "publish_tf", p.publish_tf);
+  p.odom_frame = readParameter(nh, "odom_frame", p.odom_frame);
+  p.base_frame = readParameter(nh, "base_frame", p.base_frame);
+  p.diagnostic_period = readParameter(nh, "diagnostic_period", p.diagnostic_period);
+  p.exit_at_race_end = readParameter(nh, "exit_at_race_end", p.exit_at_race_end);
+
+  if (p.launch_torcs && p.track.empty())
+    throw std::invalid_argument(
+        "parameter " + nh.resolveName("track") +
+        " is empty; name a TORCS track, e.g. g-track-1 (ls /usr/share/games/torcs/tracks/*)");
+  requireInRange(nh, "laps", p.laps, 1, 1000, "laps", kWhere);
+  requireInRange(nh, "port", p.port, 1, 65535, "", kWhere);
+  if (!p.launch_torcs && p.host.empty())
+    throw std::invalid_argument("parameter " + nh.resolveName("host") +
+                                " is empty; give the SCR server's address");
+  requireInRange(nh, "handshake_timeout", p.handshake_timeout, 0.1, 600, "s", kWhere);
+  requireInRange(nh, "receive_timeout", p.receive_timeout, 0.01, 600, "s", kWhere);
+  requireInRange(nh, "sync_command_wait", p.sync_command_wait, 0, 5, "s (wall time)", kWhere);
+  requireInRange(nh, "real_time_factor", p.real_time_factor, 0, 1e6, "(0 = no limit)", kWhere);
+  requireInRange(nh, "command_timeout", p.command_timeout, kTickSeconds, 60,
+                 "s (simulated time, at least one tick)", kWhere);
+  requireInRange(nh, "timeout_brake", p.timeout_brake, 0, 1, "", kWhere);
+  requireInRange(nh, "diagnostic_period", p.diagnostic_period, 0.01, 60, "s", kWhere);
+  if (p.odom_frame.empty() || p.base_frame.empty() || p.odom_frame == p.base_frame)
+    throw std::invalid_argument("parameters " + nh.resolveName("odom_frame") + " and " +
+                                nh.resolveName("base_frame") +
+                                " must be two distinct, non-empty frame names");
+  return p;
+}
+
+TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
+    : nh_(nh),
+      private_nh_(private_nh),
+      params_(readTorcsBridgeParameters(private_nh)),
+      updater_(nh, private_nh) {
+  state_pub_ = nh_.advertise<rcbc::VehicleState>("vehicle/state", 100);
+  applied_pub_ = nh_.advertise<rcbc::VehicleCommand>("vehicle/applied_command", 100);
+  if (params_.publish_clock) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 100);
+  // tcpNoDelay: in synchronous mode every state waits for its answer, so latency is speed.
+  command_sub_ = nh_.subscribe("vehicle/command", 10, &TorcsBridge::commandCallback, this,
+                               ros::TransportHints().tcpNoDelay());
+  restart_srv_ = private_nh_.advertiseService("restart", &TorcsBridge::restartCallback, this);
+
+  rcbc::torcs::ScrClientConfig cc;
+  cc.host = params_.launch_torcs ? "127.0.0.1" : params_.host;
+  cc.port = params_.port;
+  cc.client_id = "SCR";
+  cc.handshake_timeout_s = params_.handshake_timeout;
+  cc.init_retry_interval_s = 0.1;  // a relaunched TORCS listens within tens of ms: reconnect fast
+  cc.receive_timeout_s = params_.receive_timeout;
+  client_ = std::make_unique<ScrClient>(cc);
+  if (params_.launch_torcs) {
+    rcbc::torcs::TorcsLaunchOptions lo;
+    lo.track_name = params_.track;
+    lo.track_category = params_.track_category;
+    lo.laps = params_.laps;
+    lo.graphics = !params_.headless;
+    lo.base_port = params_.port;  // one car, robot idx 0
+    lo.synchronous = params_.synchronous;
+    lo.validate();  // throws naming the option
+    launcher_ = std::make_unique<rcbc::torcs::TorcsLauncher>(lo);
+  }
+
+  updater_.setHardwareIDf("scr://%s:%d", cc.host.c_str(), cc.port);
+  updater_.add("SCR link", this, &TorcsBridge::diagnoseLink);
+  updater_.add("vehicle/state rate", this, &TorcsBridge::diagnoseRate);
+  updater_.add("vehicle/command", this, &TorcsBridge::diagnoseCommands);
+}
+
+TorcsBridge::~TorcsBridge() {
+  client_->close();
+  launcher_.reset();  // stops TORCS when this node started it
+}
+
+void TorcsBridge::commandCallback(const rcbc::VehicleCommand::ConstPtr& msg) {
+  ScrAction action;
+  std::string reason;
+  const CommandCheck check = checkCommand(*msg, action, &reason);
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++counters_.commands;
+  has_command_ = true;
+  command_receipt_sim_s_ = published_sim_s_;
+  command_receipt_wall_ = ros::WallTime::now();
+  if (check == CommandCheck::Rejected) {
+    ++counters_.rejected_commands;
+    last_reject_reason_ = reason;
+    command_valid_ = false;  // the watchdog holds the car until a valid command comes
+    ROS_WARN_THROTTLE(1.0, "vehicle/command rejected: %s (%llu rejected so far); braking", reason.c_str(),
+                      static_cast<unsigned long long>(counters_.rejected_commands));
+  } else {
+    if (check == CommandCheck::Clamped) {
+      ++counters_.clamped_commands;
+      last_clamp_reason_ = reason;
+      ROS_WARN_THROTTLE(5.0, "vehicle/command clamped: %s", reason.c_str());
+    }
+    command_action_ = action;
+    command_valid_ = true;
+  }
+  if (awaiting_answer_ && msg->header.stamp >= awaited_stamp_) {
+    answered_ = true;
+    answer_cv_.notify_all();
+  }
+}
+
+bool TorcsBridge::restartCallback(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  restart_requested_ = true;
+  restart_done_ = false;
+  answer_cv_.notify_all();  // do not let a pending answer wait delay the restart
+  const auto limit = std::chrono::duration<double>(params_.handshake_timeout + 10.0);
+  if (!restart_cv_.wait_for(lock, limit, [this] { return restart_done_ || !ros::ok(); })) {
+    res.success = false;
+    res.message = "the SCR loop did not complete the restart within " + std::to_string(limit.count()) + " s";
+    return true;
+  }
+  res.success = restart_ok_;
+  res.message = restart_message_;
+  return true;
+}
+
+bool TorcsBridge::establishLink(bool relaunch) {
+  while (ros::ok()) {
+    try {
+      if (launcher_ && (relaunch || !launcher_->isRunning())) {
+        link_state_ = "relaunching TORCS";
+        ROS_WARN("torcs_bridge: relaunching TORCS");
+        launcher_->relaunch();
+        ++counters_.relaunches;
+      }
+      link_state_ = "handshake";
+      client_->connect();
+      link_state_ = "connected";
+      last_sim_session_start_pending_ = true;
+      pace_sim_start_ = -1.0;
+      ROS_INFO("torcs_bridge: identified by the SCR server at %s:%d", client_->config().host.c_str(),
+               client_->config().port);
+      return true;
+    } catch (const std::exception& e) {
+      link_state_ = std::string("link down: ") + e.what();
+      ROS_ERROR("torcs_bridge: %s%s", e.what(),
+                launcher_ ? (" (TORCS log tail: " + launcher_->logTail(600) + ")").c_str() : "");
+      updater_.force_update();
+      if (launcher_) {
+        relaunch = true;
+      } else {
+        ros::WallDuration(0.5).sleep();
+      }
+    }
+  }
+  return false;
+}
+
+ros::Time TorcsBridge::publishState(const ScrState& state) {
+  const std::uint64_t tick = state.has_tick ? state.tick : ++own_tick_;
+  if (last_sim_session_start_pending_) {
+    // A new race counts its ticks from the start again; /clock must not go backwards.
+    const double wanted_first =
+        last_sim_s_ < 0 ? std::max(kTickSeconds, tick * kTickSeconds) : last_sim_s_ + kTickSeconds;
+    sim_offset_s_ = wanted_first - tick * kTickSeconds;
+    last_sim_session_start_pending_ = false;
+  }
+  double sim_s = sim_offset_s_ + tick * kTickSeconds;
+  if (sim_s <= last_sim_s_) sim_s = last_sim_s_ + kTickSeconds;  // never backwards
+  last_sim_s_ = sim_s;
+  const ros::Time stamp(sim_s);
+
+  rcbc::VehicleState msg;
+  toMsg(state, msg, tick);
+  msg.header.stamp = stamp;
+  msg.header.frame_id = params_.base_frame;
+  {
+    // Armed before publishing: the answer may arrive before publish() returns.
+    std::lock_guard<std::mutex> lock(mutex_);
+    published_sim_s_ = sim_s;
+    awaited_stamp_ = stamp;
+    answered_ = false;
+    awaiting_answer_ = true;
+    ++counters_.states;
+  }
+  if (params_.publish_clock) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = stamp;
+    clock_pub_.publish(clock);
+  }
+  state_pub_.publish(msg);
+  if (params_.publish_tf && state.has_pose) {
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = stamp;
+    t.header.frame_id = params_.odom_frame;
+    t.child_frame_id = params_.base_frame;
+    t.transform.translation.x = state.pose_x_m;
+    t.transform.translation.y = state.pose_y_m;
+    t.transform.translation.z = 0.0;
+    t.transform.rotation.x = 0.0;
+    t.transform.rotation.y = 0.0;
+    t.transform.rotation.z = std::sin(state.pose_yaw_rad / 2);
+    t.transform.rotation.w = std::cos(state.pose_yaw_rad / 2);
+    tf_broadcaster_.sendTransform(t);
+  }
+  return stamp;
+}
+
+void TorcsBridge::waitForAnswer(const ros::Time&) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const bool got = answer_cv_.wait_for(lock, std::chrono::duration<double>(params_.sync_command_wait),
+                                       [this] { return answered_ || restart_requested_; });
+  if (got && answered_)
+    ++counters_.answered_in_time;
+  else
+    ++counters_.answer_waits_expired;
+}
+
+ScrAction TorcsBridge::chooseAction(const ScrState& state, const ros::Time& now) {
+  ScrAction action;
+  bool hold = true;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    awaiting_answer_ = false;
+    last_command_age_s_ = has_command_ ? now.toSec() - command_receipt_sim_s_ : -1.0;
+    // A command received before the first state has receipt time -1: it counts as stale.
+    if (has_command_ && command_valid_ && command_receipt_sim_s_ >= 0 &&
+        last_command_age_s_ <= params_.command_timeout + 1e-9) {
+      action = command_action_;
+      hold = false;
+    }
+    watchdog_active_ = hold;
+    if (hold) ++counters_.watchdog_actions;
+  }
+  const int engaged = std::clamp(state.gear, kMinGear, kMaxGear);
+  if (hold) return safeAction(params_.timeout_brake, engaged);
+  if (params_.automatic_gear && action.gear == 0) {
+    const std::uint64_t tick = state.has_tick ? state.tick : own_tick_;
+    if (!has_gear_ || tick < last_shift_tick_) {
+      has_gear_ = true;
+      gear_ = engaged;
+      last_shift_tick_ = tick;
+    }
+    if (tick - last_shift_tick_ >= kMinTicksBetweenShifts || gear_ < 1) {
+      const int wanted = automaticGear(engaged, state.engine_rpm);
+      if (wanted != gear_) {
+        gear_ = wanted;
+        last_shift_tick_ = tick;
+      }
+    }
+    action.gear = gear_;
+  }
+  return action;
+}
+
+void TorcsBridge::paceRealTime(const ros::Time& sim_now) {
+  if (!(params_.real_time_factor > 0)) return;
+  const ros::WallTime wall = ros::WallTime::now();
+  if (pace_sim_start_ < 0) {
+    pace_sim_start_ = sim_now.toSec();
+    pace_wall_start_ = wall;
+    return;
+  }
+  const ros::WallTime due =
+      pace_wall_start_ + ros::WallDuration((sim_now.toSec() - pace_sim_start_) / params_.real_time_factor);
+  if (due > wall) {
+    (due - wall).sleep();
+  } else if ((wall - due).toSec() > 0.5) {
+    // Far behind (a stall): start a new pacing window instead of racing to catch up.
+    pace_sim_start_ = sim_now.toSec();
+    pace_wall_start_ = wall;
+  }
+}
+
+void TorcsBridge::performRestart() {
+  ++counters_.restarts;
+  bool ok = false;
+  std::string message;
+  try {
+    ok = client_->requestRestart(5.0);
+    message = ok ? "the SCR server restarted the race" : "the SCR server did not confirm the restart";
+  } catch (const std::exception& e) {
+    message = std::string("restart failed: ") + e.what();
+  }
+  if (!ok && launcher_) {
+    message += "; relaunching TORCS";
+    ok = establishLink(true);
+  } else if (ok) {
+    ok = establishLink(false);
+  }
+  ROS_INFO("torcs_bridge: ~restart: %s", message.c_str());
+  std::lock_guard<std::mutex> lock(mutex_);
+  has_command_ = false;  // the new race starts expired, like the first one
+  restart_requested_ = false;
+  restart_done_ = true;
+  restart_ok_ = ok;
+  restart_message_ = message;
+  restart_cv_.notify_all();
+}
+
+void TorcsBridge::run() {
+  if (launcher_) {
+    // A launch that fails here is a set-up error (missing track, module, busy port): fail.
+    launcher_->start();
+    ROS_INFO("torcs_bridge: TORCS started (pid %d, track %s, %d laps, run dir %s, log %s)",
+             static_cast<int>(launcher_->pid()), params_.track.c_str(), params_.laps,
+             launcher_->runDir().c_str(), launcher_->logPath().c_str());
+  }
+  rate_wall_prev_ = ros::WallTime::now();
+  if (!establishLink(false)) return;
+
+  ScrState state;
+  int consecutive_timeouts = 0;
+  ros::WallTime next_report = ros::WallTime::now();
+  while (ros::ok()) {
+    bool restart = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      restart = restart_requested_;
+    }
+    if (restart) performRestart();
+
+    const ScrClient::Event event = client_->receive(state);
+    switch (event) {
+      case ScrClient::Event::State: {
+        consecutive_timeouts = 0;
+        link_state_ = "connected";
+        const ros::Time stamp = publishState(state);
+        if (params_.synchronous && params_.sync_command_wait > 0 && command_sub_.getNumPublishers() > 0)
+          waitForAnswer(stamp);
+        const ScrAction action = chooseAction(state, stamp);
+        client_->sendAction(action);
+        rcbc::VehicleCommand applied;
+        applied.header.stamp = stamp;
+        applied.header.frame_id = params_.base_frame;
+        applied.steering = action.steering;
+        applied.throttle = action.throttle;
+        applied.brake = action.brake;
+        applied.clutch = action.clutch;
+        applied.gear = static_cast<std::int8_t>(action.gear);
+        applied_pub_.publish(applied);
+        paceRealTime(stamp);
+        break;
+      }
+      case ScrClient::Event::Timeout:
+        ++consecutive_timeouts;
+        link_state_ = "no state for " + std::to_string(consecutive_timeouts * params_.receive_timeout) + " s";
+        ROS_WARN_THROTTLE(5.0, "torcs_bridge: %s from %s:%d", link_state_.c_str(),
+                          client_->config().host.c_str(), client_->config().port);
+        if (consecutive_timeouts >= 3 || (launcher_ && !launcher_->isRunning())) {
+          ++counters_.reconnects;
+          if (!establishLink(launcher_ != nullptr)) return;
+          consecutive_timeouts = 0;
+        }
+        break;
+      case ScrClient::Event::Restart:
+        ROS_INFO("torcs_bridge: the SCR server restarted the race");
+        ++counters_.reconnects;
+        if (!establishLink(false)) return;
+        break;
+      case ScrClient::Event::Shutdown:
+        ROS_INFO("torcs_bridge: race over (***shutdown***)");
+        link_state_ = "race over";
+        if (params_.exit_at_race_end) {
+          updater_.force_update();
+          ros::requestShutdown();
+          return;
+        }
+        ++counters_.reconnects;
+        if (!establishLink(launcher_ != nullptr)) return;
+        break;
+    }
+    const ros::WallTime wall = ros::WallTime::now();
+    if (wall >= next_report) {
+      updater_.force_update();
+      next_report = wall + ros::WallDuration(params_.diagnostic_period);
+    }
+  }
+}
+
+void TorcsBridge::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  const auto& s = client_->stats();
+  if (link_state_ == "connected")
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "connected");
+  else if (link_state_ == "race over" || link_state_ == "handshake" || link_state_ == "relaunching TORCS" ||
+           link_state_ == "launching TORCS")
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, link_state_);
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, link_state_);
+  stat.add("server", client_->config().host + ":" + std::to_string(client_->config().port));
+  stat.add("launched by this node", launcher_ ? "yes" : "no");
+  stat.add("synchronous", params_.synchronous ? "yes" : "no");
+  stat.add("states received", s.states);
+  stat.add("receive timeouts", s.timeouts);
+  stat.add("stale states dropped", s.stale_drops);
+  stat.add("parse errors", s.parse_errors);
+  if (!s.last_parse_error.empty()) stat.add("last parse error", s.last_parse_error);
+  stat.add("link errors", s.link_errors);
+  stat.add("reconnects", counters_.reconnects);
+  stat.add("relaunches", counters_.relaunches);
+  stat.add("restarts", counters_.restarts);
+}
+
+void TorcsBridge::diagnoseRate(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::uint64_t states;
+  double sim;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    states = counters_.states;
+    sim = published_sim_s_;
+  }
+  const ros::WallTime wall = ros::WallTime::now();
+  const double dwall = (wall - rate_wall_prev_).toSec();
+  const double dsim = rate_sim_prev_ >= 0 ? sim - rate_sim_prev_ : 0.0;
+  const double n = static_cast<double>(states - rate_states_prev_);
+  const double sim_rate = dsim > 0 ? n / dsim : 0.0;
+  const double wall_rate = dwall > 0 ? n / dwall : 0.0;
+  rate_states_prev_ = states;
+  rate_sim_prev_ = sim;
+  rate_wall_prev_ = wall;
+  const double expected = 1.0 / kTickSeconds;
+  if (n == 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "no state published");
+  else if (std::abs(sim_rate - expected) > 0.05 * expected)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "state rate differs from one per simulated tick");
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "one state per simulated tick");
+  stat.add("rate (Hz, simulated time)", sim_rate);
+  stat.add("expected rate (Hz, simulated time)", expected);
+  stat.add("rate (Hz, wall time)", wall_rate);
+  stat.add("real-time factor", dwall > 0 ? dsim / dwall : 0.0);
+  stat.add("states published", states);
+}
+
+void TorcsBridge::diagnoseCommands(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!has_command_)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no command yet: braking");
+  else if (!command_valid_)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "latest command rejected (non-finite): braking");
+  else if (watchdog_active_)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "command timed out: braking");
+  else if (counters_.rejected_commands > 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "commands flowing; some were rejected");
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "commands flowing");
+  stat.add("command age (s, simulated time)", last_command_age_s_);
+  stat.add("command timeout (s, simulated time)", params_.command_timeout);
+  stat.add("watchdog holding the car", watchdog_active_ ? "yes" : "no");
+  stat.add("commands received", counters_.commands);
+  stat.add("rejected commands", counters_.rejected_commands);
+  if (!last_reject_reason_.empty()) stat.add("last rejection", last_reject_reason_);
+  stat.add("clamped commands", counters_.clamped_commands);
+  if (!last_clamp_reason_.empty()) stat.add("last clamp", last_clamp_reason_);
+  stat.add("watchdog actions", counters_.watchdog_actions);
+  stat.add("answers within sync_command_wait", counters_.answered_in_time);
+  stat.add("waits expired", counters_.answer_waits_expired);
+}
+
+}  // namespace rcbc_ros
