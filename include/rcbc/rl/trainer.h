@@ -15,12 +15,16 @@
 //    mean undiscounted return of the episodes finished in the iteration (= E[Q(s0, a0)] with
 //    gamma = 1, the quantity r_max is expressed in). CriticQ uses the mean over visited pairs of
 //    lambda-return Q_hat(s,a) = A_GAE + V(s), the critic's TD(lambda) estimate of Q(s,a) (discounted
-//    units: give r_max in the same units).
+//    units: give r_max in the same units). DiscountedEpisodeReturn is EpisodeReturn with the
+//    discounted return sum_t gamma^t r_t of the episode from its reset (gamma = ppo.gamma), i.e.
+//    E[Q(s0, a0)] in the agent's own discounted objective: path length then counts, which the
+//    Grid-World needs (see config/gridworld/two_doors.txt).
 //  - Per-state constraint (Tabular / Network lambda): each visited pair of an episode finished
 //    in the iteration gets C(s,a) = G(episode) - R_hat, G the undiscounted return of its whole
-//    episode (past + future). This is "does passing through s lead to an episode meeting the
-//    bound", in the units of R_hat, without a discount mismatch. CriticQ uses Q_hat(s,a) per pair.
-//    Tabular: C(s) is the mean over the iteration's pairs in s; states not visited keep lambda.
+//    episode (past + future; discounted from the reset for DiscountedEpisodeReturn). This is "does passing
+//    through s lead to an episode meeting the bound", in the units of R_hat, without a discount mismatch.
+//    CriticQ uses Q_hat(s,a) per pair. Tabular: C(s) is the mean over the iteration's pairs in s; states not
+//    visited keep lambda.
 //  - C is divided by a scale before the multiplier update (RMax: r_max; Threshold: |R_hat|;
 //    None: 1) so the multiplier learning rate is independent of the reward scale.
 //  - Model correction (Eq. 7, correction_checkpoint set): policy and critic start from the
@@ -61,8 +65,9 @@ enum class Algorithm { Ppo, PpoRs, PpoGail, Rcbc, Constrain2 };
 Algorithm algorithmFromString(const std::string& name);
 std::string toString(Algorithm algorithm);
 
-enum class ConstraintEstimate { EpisodeReturn, CriticQ };
-ConstraintEstimate constraintEstimateFromString(const std::string& name);  // "episode_return" | "critic_q"
+enum class ConstraintEstimate { EpisodeReturn, CriticQ, DiscountedEpisodeReturn };
+// "episode_return" | "critic_q" | "discounted_episode_return"
+ConstraintEstimate constraintEstimateFromString(const std::string& name);
 std::string toString(ConstraintEstimate estimate);
 
 enum class MultiplierKind { Global, Tabular, Network };
@@ -146,6 +151,9 @@ struct TrainerConfig {
   std::function<double(const envs::Step&)> reward_shaping;
 };
 
+// The reward constraint (threshold, constraint) is reported for every algorithm, from
+// rcbc.alpha and rcbc.r_max, so baselines can be compared on it; lambda is RCBC's multiplier
+// (mu for Constrain2, 0 otherwise).
 struct IterationStats {
   int iteration = 0;                      // 1 for the first call
   long long env_steps = 0;                // total so far
