@@ -42,21 +42,7 @@ bool parseBool(const std::string& key, const std::string& value) {
   bad(key, value, "must be true or false");
 }
 
-std::vector<int> parseSizes(const std::string& key, const std::string& value) {
-  std::vector<int> sizes;
-  std::string item;
-  std::istringstream in(value);
-  while (std::getline(in, item, ',')) {
-    const auto first = item.find_first_not_of(" []");
-    const auto last = item.find_last_not_of(" []");
-    if (first == std::string::npos) continue;
-    const long long n = parseInt(key, item.substr(first, last - first + 1));
-    if (n <= 0) bad(key, value, "must list positive layer sizes");
-    sizes.push_back(static_cast<int>(n));
-  }
-  return sizes;
-}
-
+// "1, 2,3" or "[1, 2, 3]" (a YAML list flattened by the front end).
 std::vector<double> parseReals(const std::string& key, const std::string& value) {
   std::vector<double> values;
   std::string item;
@@ -68,6 +54,15 @@ std::vector<double> parseReals(const std::string& key, const std::string& value)
     values.push_back(parseDouble(key, item.substr(first, last - first + 1)));
   }
   return values;
+}
+
+std::vector<int> parseSizes(const std::string& key, const std::string& value) {
+  std::vector<int> sizes;
+  for (double v : parseReals(key, value)) {
+    if (v != std::floor(v) || v <= 0 || v > (1 << 20)) bad(key, value, "must list positive layer sizes");
+    sizes.push_back(static_cast<int>(v));
+  }
+  return sizes;
 }
 
 // Typed setters with range checks.
@@ -166,6 +161,7 @@ const std::map<std::string, Setter>& setters() {
     m["rcbc.normalization"] =
         enumField(RCBC_FIELD(ConstraintNormalization, rcbc.normalization), constraintNormalizationFromString);
     m["rcbc.bc_minibatch_size"] = intField(RCBC_FIELD(int, rcbc.bc_minibatch_size), 1, kMaxInt);
+    m["rcbc.bc_label_smoothing"] = realField(RCBC_FIELD(double, rcbc.bc_label_smoothing), 0, 1);
     m["rcbc.multiplier_hidden"] = sizesField(RCBC_FIELD(std::vector<int>, rcbc.multiplier_hidden));
     m["rcbc.multiplier_learning_rate"] =
         realField(RCBC_FIELD(double, rcbc.multiplier_learning_rate), 0, 1, true);
