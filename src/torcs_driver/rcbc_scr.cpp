@@ -540,7 +540,10 @@ void drive(int index, tCarElt* car, tSituation* s) {
       identify(index, r, buf, from);
     } else if (!g_params.synchronous) {
       ScrAction a;
-      if (!truncated && rcbc::torcs::parseAction(std::string_view(buf, len), a)) r.last = a;
+      if (!truncated && rcbc::torcs::parseAction(std::string_view(buf, len), a))
+        r.last = a;
+      else
+        ++r.rejected;  // a bad late action is dropped (the last good one stays) and counted
     }
   }
 
