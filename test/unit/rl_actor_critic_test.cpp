@@ -145,7 +145,7 @@ TEST(ActorCriticTest, CheckpointRoundTripAndMismatch) {
   rcbc::nn::Checkpoint cp;
   ac.save(cp);
   cp.save(path);
-  const auto loaded = ActorCritic<float>::load(rcbc::nn::Checkpoint::load(path));
+  const auto loaded = ActorCritic<float>::loadFile(path);
   EXPECT_EQ(loaded.parameters(), ac.parameters());
   EXPECT_EQ(loaded.normalizer().mean(), ac.normalizer().mean());
   EXPECT_TRUE(loaded.config().alpha_conditioned);

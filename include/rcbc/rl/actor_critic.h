@@ -143,6 +143,9 @@ class ActorCritic {
   // Rebuilds the network from the checkpoint's metadata; std::runtime_error naming the file
   // on any mismatch.
   static ActorCritic load(const nn::Checkpoint& checkpoint, const std::string& prefix = "policy/");
+  // Convenience for deployment (policy_node): load(Checkpoint::load(path)). alpha() is then the
+  // alpha the policy was saved with (the trained threshold of a fixed-alpha policy).
+  static ActorCritic loadFile(const std::string& path) { return load(nn::Checkpoint::load(path)); }
 
   // Same network with the other Scalar (e.g. float -> double for gradient checks).
   template <typename Other>
