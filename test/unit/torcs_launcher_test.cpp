@@ -405,12 +405,24 @@ TEST(TorcsLauncher, RaceEndSendsShutdownAndTorcsExits) {
   ASSERT_TRUE(peer.identify());
   ScrState s = peer.state();
   std::string last;
+  // Range finders along a whole lap, curves included: with the car along the track axis
+  // the -90 and +90 degree rays are normal to both edges (radial in a curve), so they
+  // measure the distances to the edges that trackPos implies.
+  int checked = 0;
+  double worst = 0;
   for (int i = 0; i < 20000; ++i) {  // one lap of g-track-1 (2 km) takes about 5000 ticks
     peer.send(keepLane(s, 90));
     last = peer.raw();
     if (last.rfind("***", 0) == 0) break;
     ASSERT_TRUE(rcbc::torcs::parseState(last, s).ok) << last;
+    const double left = s.track_edges_m.front(), right = s.track_edges_m.back();
+    if (std::fabs(s.angle_rad) < 0.01 && std::fabs(s.track_position) < 0.9) {
+      worst = std::max(worst, std::fabs((left - right) + s.track_position * (left + right)));
+      ++checked;
+    }
   }
+  EXPECT_GT(checked, 500);
+  EXPECT_LT(worst, 0.05) << "metres, over " << checked << " ticks";
   EXPECT_EQ(last.rfind("***shutdown***", 0), 0u)
       << "after " << s.tick << " ticks, lap time " << s.last_lap_time_s;
   EXPECT_GT(s.last_lap_time_s, 0.0);
