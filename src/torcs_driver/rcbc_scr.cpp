@@ -22,6 +22,7 @@
 #include <tgf.h>
 #include <track.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <chrono>
