@@ -1,8 +1,10 @@
 // End-to-end PPO throughput (collection + updates, one thread) on InvertedPendulum-v4 with the
 // REFERENCE.md defaults (2048 steps, minibatch 64, 10 epochs, 64-64 tanh). Usage:
-//   ppo_throughput [iterations=10] [seed=1]
+//   ppo_throughput [iterations=10] [seed=1] [single|double]
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
+#include <string>
 
 #include "rcbc/envs/mujoco_pendulum.h"
 #include "rcbc/rl/trainer.h"
@@ -10,7 +12,14 @@
 int main(int argc, char** argv) {
   const int iterations = argc > 1 ? std::atoi(argv[1]) : 10;
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 1;
-  rcbc::envs::InvertedPendulumEnv env;
+  const std::string which = argc > 3 ? argv[3] : "single";
+  std::unique_ptr<rcbc::envs::MujocoPendulumEnv> env_ptr;
+  if (which == "double") {
+    env_ptr = std::make_unique<rcbc::envs::InvertedDoublePendulumEnv>();
+  } else {
+    env_ptr = std::make_unique<rcbc::envs::InvertedPendulumEnv>();
+  }
+  rcbc::envs::Env& env = *env_ptr;
   rcbc::rl::TrainerConfig cfg;
   cfg.seed = seed;
   rcbc::rl::Trainer trainer(env, cfg);
