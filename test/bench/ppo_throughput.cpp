@@ -33,8 +33,7 @@ int main(int argc, char** argv) {
     std::printf("iteration %3d  steps %7lld  return %7.1f  episodes %4d  %8.0f steps/s\n", s.iteration,
                 s.env_steps, s.mean_episode_return, s.episodes, s.steps_per_second);
   }
-  std::printf(
-      "InvertedPendulum PPO end-to-end: %.0f env steps/s (collection %.0f steps/s, %.2f s; updates %.2f s)\n",
-      steps / (collect + update), steps / collect, collect, update);
+  std::printf("%s PPO end-to-end: %.0f env steps/s (collection %.0f steps/s, %.2f s; updates %.2f s)\n",
+              env.name().c_str(), steps / (collect + update), steps / collect, collect, update);
   return 0;
 }
