@@ -73,7 +73,7 @@ struct Params {
   bool synchronous = true;
   double sync_timeout_s = 5.0;     // sync mode: wait this long for an action, then brake
   double timed_timeout_s = 0.010;  // timed mode: stock 10 ms, then reuse the last action
-  int sync_give_up = 12;           // sync mode: end the race after this many timeouts in a row
+  int sync_give_up = 60;           // sync mode: end the race after this many timeouts in a row
   int spin_us = 0;                 // poll the socket this long before sleeping in recv
   std::string bind_address = "0.0.0.0";
   bool verbose = false;

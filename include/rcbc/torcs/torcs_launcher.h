@@ -51,10 +51,13 @@ struct TorcsLaunchOptions {
   std::string car_model = "car1-trb1";   // SCR's reference car (steer lock 0.366519 rad)
   // Stock robots racing too: (module, idx), e.g. {"bt", 0}.
   std::vector<std::pair<std::string, int>> opponents;
-  int base_port = 3001;         // car idx i listens on UDP base_port + i
-  bool synchronous = true;      // TORCS waits for every action (see README)
+  int base_port = 3001;     // car idx i listens on UDP base_port + i
+  bool synchronous = true;  // TORCS waits for every action (see README)
+  // Synchronous only while the client answers within sync_timeout_s: after that TORCS
+  // brakes the car for one tick and sends the next state (a client pausing longer, e.g.
+  // for a learning update, sees the ticks move on; raise this for long pauses).
   double sync_timeout_s = 5.0;  // sync mode: brake when no action comes in time
-  int sync_give_up = 12;        // sync mode: so many timeouts in a row end the race; 0 never
+  int sync_give_up = 60;        // sync mode: so many timeouts in a row end the race; 0 never
   // The child gets SIGTERM when the thread that called start() ends (PR_SET_PDEATHSIG), so
   // a crashed or killed owner leaves no torcs-bin behind holding its ports. Call start()
   // from a thread that lives as long as TORCS should, or turn this off.
