@@ -29,6 +29,10 @@
 // the launcher writes the race as the local Quick Race (local/config/raceman/quickrace.xml)
 // and starts the menu; choose Race > Quick Race > New Race. Needs $DISPLAY.
 //
+// Restarts: an SCR client's `(meta 1)` restarts the race inside the same process in a few
+// milliseconds (src/torcs_driver/README.md); relaunch() is for a dead or stuck process, or
+// after the race's real end (***shutdown***, torcs-bin exits).
+//
 // Not thread-safe; one launcher per TORCS process. Core only: no ROS.
 #include <sys/types.h>
 #include <stdexcept>
