@@ -108,6 +108,11 @@ struct RcbcConfig {
   LagrangeConfig lagrange;  // Global and Tabular
   ConstraintNormalization normalization = ConstraintNormalization::RMax;
   int bc_minibatch_size = 64;  // demonstrated pairs alongside each PPO minibatch
+  // Discrete actions: each BC sample's action is replaced by a uniformly drawn one with this
+  // probability, i.e. an unbiased sample of the cross-entropy to the label-smoothed demonstration
+  // (1 - s) * onehot + s / K. The BC term then stops pulling once pi matches that target, so it
+  // cannot collapse the policy onto the demonstration and end exploration (Grid-World).
+  double bc_label_smoothing = 0.0;
   // Network lambda(s) = softplus(net(normalised s)); trained by Adam on mean_i lambda(s_i) * C_i.
   std::vector<int> multiplier_hidden{32};
   double multiplier_learning_rate = 1e-2;

@@ -88,10 +88,13 @@ std::string toString(Algorithm a) {
 ConstraintEstimate constraintEstimateFromString(const std::string& name) {
   return parseEnum<ConstraintEstimate>(
       name,
-      {{"episode_return", ConstraintEstimate::EpisodeReturn}, {"critic_q", ConstraintEstimate::CriticQ}},
+      {{"episode_return", ConstraintEstimate::EpisodeReturn},
+       {"critic_q", ConstraintEstimate::CriticQ},
+       {"discounted_episode_return", ConstraintEstimate::DiscountedEpisodeReturn}},
       "constraint estimate");
 }
 std::string toString(ConstraintEstimate e) {
+  if (e == ConstraintEstimate::DiscountedEpisodeReturn) return "discounted_episode_return";
   return e == ConstraintEstimate::CriticQ ? "critic_q" : "episode_return";
 }
 MultiplierKind multiplierKindFromString(const std::string& name) {
@@ -174,6 +177,8 @@ struct Trainer::Impl {
   bool need_reset = true;
   long long episode_id = 0;
   double episode_return = 0.0;
+  double episode_discounted_return = 0.0;  // sum_t gamma^t r_t since the reset
+  double episode_discount = 1.0;           // gamma^t of the next reward
   int episode_length = 0;
   RolloutBuffer buffer;
   nn::Adam<float> adam;
@@ -443,7 +448,8 @@ IterationStats Trainer::iterate() {
   // ---- Collection -------------------------------------------------------------------------
   std::vector<double> finished_returns;
   std::vector<int> finished_lengths;
-  std::unordered_map<long long, double> finished_by_id;
+  std::vector<double> finished_discounted;
+  std::unordered_map<long long, double> finished_by_id;  // the constraint's return per episode
   std::vector<int> finished_alpha;
   if (correcting) m.q_old.resize(T);
   buf.size = 0;
@@ -452,6 +458,8 @@ IterationStats Trainer::iterate() {
       env_.reset(m.env_rng, m.step);
       m.need_reset = false;
       m.episode_return = 0.0;
+      m.episode_discounted_return = 0.0;
+      m.episode_discount = 1.0;
       m.episode_length = 0;
       ++m.episode_id;
       if (m.samplingAlpha())
@@ -484,6 +492,8 @@ IterationStats Trainer::iterate() {
     buf.rewards[t] = static_cast<float>(learning_reward);
     buf.env_rewards[t] = static_cast<float>(reward);
     m.episode_return += reward;
+    m.episode_discounted_return += m.episode_discount * reward;
+    m.episode_discount *= ppo.gamma;
     for (std::size_t k = 0; k < stats.metric_means.size() && k < m.step.metrics.size(); ++k) {
       stats.metric_means[k] += m.step.metrics[k];
     }
@@ -511,7 +521,10 @@ IterationStats Trainer::iterate() {
     if (terminated || truncated) {
       finished_returns.push_back(m.episode_return);
       finished_lengths.push_back(m.episode_length);
-      finished_by_id[m.episode_id] = m.episode_return;
+      finished_discounted.push_back(m.episode_discounted_return);
+      finished_by_id[m.episode_id] = rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn
+                                         ? m.episode_discounted_return
+                                         : m.episode_return;
       finished_alpha.push_back(m.episode_alpha);
       m.need_reset = true;
     }
@@ -653,7 +666,15 @@ IterationStats Trainer::iterate() {
     }
     stats.constraint = q_sum / T - stats.threshold;
   } else {
-    if (!finished_returns.empty()) stats.constraint = stats.mean_episode_return - stats.threshold;
+    if (!finished_returns.empty()) {
+      double g = stats.mean_episode_return;
+      if (rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn) {
+        g = 0.0;
+        for (double d : finished_discounted) g += d;
+        g /= static_cast<double>(finished_discounted.size());
+      }
+      stats.constraint = g - stats.threshold;
+    }
     for (int t = 0; t < T; ++t) {
       const auto it = finished_by_id.find(buf.episode_ids[t]);
       if (it != finished_by_id.end()) pair_c[t] = it->second - stats.threshold;
@@ -749,6 +770,7 @@ IterationStats Trainer::iterate() {
   const bool with_bc = (rcbc || alg == Algorithm::Constrain2) && use_demos;
   const int bc_size =
       alg == Algorithm::Constrain2 ? config_.constrain2.bc_minibatch_size : rc.bc_minibatch_size;
+  const double smoothing = rcbc && policy_.discrete() ? rc.bc_label_smoothing : 0.0;
   LossCoefficients coef;
   coef.clip_range = ppo.clip_range;
   coef.value_coef = ppo.value_coef;
@@ -803,6 +825,9 @@ IterationStats Trainer::iterate() {
           const int j = uniformIndex(m.batch_rng, D);
           c.inputs.col(k) = m.demo_inputs.col(j);
           c.actions.col(k) = m.demo_actions.col(j);
+          if (smoothing > 0.0 && static_cast<double>(m.batch_rng() >> 11) * 0x1.0p-53 < smoothing) {
+            c.actions(0, k) = static_cast<float>(uniformIndex(m.batch_rng, policy_.actionSpace().size));
+          }
           float l = 0.0f;
           if (m.samplingAlpha()) {
             const int a = uniformIndex(m.batch_rng, static_cast<int>(m.alpha_samples.size()));
