@@ -343,7 +343,8 @@ class ExperimentRunner {
       summary_ << "," << num(final_eval.metric_means.empty() ? NAN : sum / final_eval.metric_means.size());
     }
     summary_ << ",";
-    if (!final_eval.paths.empty()) {
+    // Paths only for discrete envs (a continuous env's path is all -1 and marks no cell).
+    if (!final_eval.paths.empty() && eval_env->numDiscreteStates() > 0) {
       for (std::size_t i = 0; i < final_eval.paths.front().size(); ++i) {
         summary_ << (i ? " " : "") << final_eval.paths.front()[i];
       }
