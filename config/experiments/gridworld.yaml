@@ -1,6 +1,8 @@
 # Grid-World reproduction of the paper's section 4.1 (Figure 2).
 #   rosrun rcbc rcbc_experiment config/experiments/gridworld.yaml   (or scripts/demo)
 #   scripts/plot_results results/gridworld --check
+# Why these settings: config/gridworld/two_doors.txt (layout, discount, thresholds) and
+# /work/notes/gridworld_results.md (what was tried).
 #
 # Layout: keys of rcbc_experiment
 #   name, env {name, <env options>}, demonstrations {bag, topic, variants [{name, negate}]},
@@ -11,15 +13,26 @@ name: gridworld
 env: {name: gridworld, layout: config/gridworld/two_doors.txt}
 demonstrations: {bag: bags/gridworld_demo.bag}
 seeds: [1, 2, 3, 4, 5]
-iterations: 60
-evaluation: {episodes: 1, max_steps: 40}
+iterations: 200
+evaluation: {episodes: 1, max_steps: 60}
 common:
   # One-hot observations: the network is a table in disguise; no normaliser needed.
   policy: {hidden_sizes: [64], activation: tanh, normalize_observations: false}
+  # gamma 0.96: each step beyond the shortest path costs 4 % of the return, which is what
+  # makes PPO prefer the 18-step upper route to the 20-step lower one and what lets alpha
+  # decide how far RCBC follows the demonstration. entropy 0.03: exploration enough to find
+  # +100 from the lower region under RCBC.
   ppo: {steps_per_iteration: 512, minibatch_size: 64, epochs: 4, learning_rate: 0.003,
-        gamma: 0.99, gae_lambda: 0.95, entropy_coef: 0.01}
-  # R_max = 100, the largest return (the +100 goal), as in the paper: threshold = alpha * 100.
-  rcbc: {r_max: 100, multiplier: tabular}
+        gamma: 0.96, gae_lambda: 0.95, entropy_coef: 0.03}
+  # Constraint: discounted episode return sum_t 0.96^t r_t (same gamma) >= alpha * r_max,
+  # r_max = 100 * 0.96^17 = 49.96, the discounted return of the optimal (18-step) path.
+  # lambda(s) per cell (tabular), starting at 10 (PPO-dominated: the agent explores and
+  # learns the map first, then lambda falls where the constraint holds and the policy
+  # follows the demonstration there); lr 10 per unit of C / r_max.
+  # bc_label_smoothing 0.05: the BC term cannot collapse the policy onto the demonstration
+  # (without it BC NLL reached 1e-4 in 10 iterations and exploration stopped).
+  rcbc: {r_max: 49.96, multiplier: tabular, estimate: discounted_episode_return,
+         lagrange: {initial: 10, learning_rate: 10}, bc_label_smoothing: 0.05}
 methods:
   - {name: ppo, algorithm: ppo}
   - {name: rcbc_a0.4, algorithm: rcbc, rcbc: {alpha: 0.4}}
