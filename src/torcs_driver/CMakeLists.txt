@@ -50,6 +50,12 @@ target_include_directories(rcbc_scr PRIVATE ${PROJECT_SOURCE_DIR}/include ${CMAK
 target_link_directories(rcbc_scr PRIVATE ${RCBC_TORCS_LIB_DIR})
 target_link_libraries(rcbc_scr PRIVATE robottools tgf ${CMAKE_DL_LIBS})
 target_link_options(rcbc_scr PRIVATE -Wl,--no-undefined -Wl,--allow-shlib-undefined)
+# torcs-bin is not built with sanitizers and cannot load a module that needs the ASan
+# runtime ("ASan runtime does not come first"), so RCBC_SANITIZE builds leave the module out.
+if(RCBC_SANITIZE)
+  target_compile_options(rcbc_scr PRIVATE -fno-sanitize=all)
+  target_link_options(rcbc_scr PRIVATE -fno-sanitize=all)
+endif()
 rcbc_warnings(rcbc_scr)
 
 install(TARGETS rcbc_scr LIBRARY DESTINATION ${RCBC_TORCS_MODULE_INSTALL_REL}/drivers/rcbc_scr)
