@@ -24,7 +24,7 @@ void randomize(Eigen::MatrixXd& m, rcbc::Rng& rng, double scale = 1.0) {
   for (int i = 0; i < m.size(); ++i) m.data()[i] = scale * rcbc::nn::standardNormal(rng);
 }
 
-void checkLossGradient(bool discrete, bool alpha_conditioned, double label_smoothing = 0.0) {
+void checkLossGradient(bool discrete, bool alpha_conditioned) {
   rcbc::Rng rng(17);
   const int obs = 3, n = 6, m = 5;
   const auto act_space = discrete ? rcbc::envs::Space::discrete(4) : box(2, -1, 1);
@@ -70,7 +70,6 @@ void checkLossGradient(bool discrete, bool alpha_conditioned, double label_smoot
 
   rcbc::rl::LossCoefficients coef;
   coef.entropy_coef = 0.05;
-  coef.bc_label_smoothing = label_smoothing;
   Eigen::VectorXd grad;
   const auto report = ac.lossAndGradient(&ppo, &bc, coef, grad);
   EXPECT_GT(report.clip_fraction, 0.0);  // some samples are clipped
@@ -103,7 +102,6 @@ void checkLossGradient(bool discrete, bool alpha_conditioned, double label_smoot
 
 TEST(ActorCriticTest, GaussianLossGradient) { checkLossGradient(false, false); }
 TEST(ActorCriticTest, CategoricalLossGradient) { checkLossGradient(true, false); }
-TEST(ActorCriticTest, CategoricalLabelSmoothedBcGradient) { checkLossGradient(true, false, 0.2); }
 TEST(ActorCriticTest, AlphaConditionedLossGradient) { checkLossGradient(false, true); }
 
 TEST(ActorCriticTest, ActClipsBoxActionsAndReportsLogProb) {

@@ -56,11 +56,6 @@ struct LossCoefficients {
   double clip_range = 0.2;
   double value_coef = 0.5;
   double entropy_coef = 0.0;
-  // Discrete actions only: the BC target is (1 - eps) onehot(a_demo) + eps / K instead of the
-  // one-hot, so cloning never drives the other actions' probabilities to 0 (a deterministic
-  // policy gets no PPO gradient: without exploration RCBC cannot leave the demonstration
-  // where the constraint is violated). 0 = plain NLL.
-  double bc_label_smoothing = 0.0;
 };
 
 // Unweighted means, for logging (the gradient uses the weights).
@@ -132,7 +127,6 @@ class ActorCritic {
   //         + value_coef * mean_i (V_i - R_i)^2                           (ppo)
   //         - entropy_coef * mean entropy                                 (ppo)
   //         + mean_j v_j * -log pi(a_j | s_j)                             (bc, v = weights)
-  //           (with label smoothing eps: -(1-eps) log pi(a_j|s_j) - eps/K sum_k log pi(k|s_j))
   // Either batch may be null (pure PPO, pure BC); with ppo == null no critic term is formed.
   LossReport lossAndGradient(const PpoBatch<Scalar>* ppo, const BcBatch<Scalar>* bc,
                              const LossCoefficients& coefficients, Vec& grad) const;

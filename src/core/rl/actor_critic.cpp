@@ -252,32 +252,11 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
       d_logp[j] = static_cast<Scalar>(-w / m);
     }
     report.bc_nll = nll / m;
-    const double eps = c.bc_label_smoothing;
-    if (discrete() && eps > 0.0) {
-      // Cross-entropy to the smoothed target q: loss = -sum_k q_k log p_k, dloss/dz = p - q.
-      const int k = static_cast<int>(out.rows());
-      d_bc_out_.resize(k, m);
-      weighted_nll = 0.0;
-      for (int j = 0; j < m; ++j) {
-        const double w = weighted ? static_cast<double>(bc->weights[j]) : 1.0;
-        const auto z = out.col(j).template cast<double>().eval();
-        const double zmax = z.maxCoeff();
-        const double lse = zmax + std::log((z.array() - zmax).exp().sum());
-        const int a = static_cast<int>(bc->actions(0, j));
-        const double ce = -(1.0 - eps) * (z[a] - lse) - eps / k * (z.sum() - k * lse);
-        weighted_nll += w * ce;
-        for (int i = 0; i < k; ++i) {
-          const double q = (i == a ? 1.0 - eps : 0.0) + eps / k;
-          d_bc_out_(i, j) = static_cast<Scalar>(w / m * (std::exp(z[i] - lse) - q));
-        }
-      }
-      total += weighted_nll / m;
-    } else if (discrete()) {
-      total += weighted_nll / m;
+    total += weighted_nll / m;
+    if (discrete()) {
       row_d_.setZero(m);
       nn::Categorical<Scalar>::gradient(out, bc->actions.row(0), d_logp, row_d_, d_bc_out_);
     } else {
-      total += weighted_nll / m;
       nn::DiagGaussian<Scalar>::logProbGradient(out, log_std, bc->actions, d_logp, d_bc_out_, g_log_std);
     }
     actor_.backward(params, bc_cache_, d_bc_out_, g_actor);
