@@ -401,9 +401,10 @@ double Trainer::threshold() const { return impl_->alpha * config_.rcbc.r_max; }
 
 double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const {
   if (config_.algorithm == Algorithm::Rcbc && config_.rcbc.multiplier == MultiplierKind::Network) {
-    Eigen::MatrixXf in(policy_.observationSize(), 1);
-    policy_.normalizer().normalize(observation, in);
-    return impl_->lambdaNetAt(in);
+    // The same input as in training: the policy's (optionally normalised) observation rows.
+    Eigen::MatrixXf in;
+    policy_.makeInputs(observation, in);
+    return impl_->lambdaNetAt(in.topRows(policy_.observationSize()));
   }
   if (impl_->samplingAlpha()) {
     int best = 0;
