@@ -71,7 +71,8 @@ struct TorcsEnvConfig {
   std::function<void()> relaunch;
   // When set, the env runs its own TORCS (a TorcsLauncher with these options, started by
   // the constructor), drives car 0 on 127.0.0.1:launch->base_port (overriding client.host
-  // and client.port) and relaunches it when needed (unless `relaunch` is given).
+  // and client.port) and relaunches it when needed (unless `relaunch` is given). Envs that
+  // run side by side need distinct launch->base_port values.
   std::optional<torcs::TorcsLaunchOptions> launch;
 };
 
