@@ -27,7 +27,8 @@
 //
 // Graphics mode: TORCS 1.3.7 cannot start a race with graphics from the command line, so
 // the launcher writes the race as the local Quick Race (local/config/raceman/quickrace.xml)
-// and starts the menu; choose Race > Quick Race > New Race. Needs $DISPLAY.
+// and starts the menu; choose Race > Quick Race > New Race. Needs $DISPLAY. (Tried under
+// Xvfb: the menu comes up; no race has been driven with graphics by the tests.)
 //
 // Restarts: an SCR client's `(meta 1)` restarts the race inside the same process in a few
 // milliseconds (src/torcs_driver/README.md); relaunch() is for a dead or stuck process, or
