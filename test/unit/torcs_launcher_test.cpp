@@ -430,6 +430,36 @@ TEST(TorcsLauncher, RaceEndSendsShutdownAndTorcsExits) {
   EXPECT_TRUE(torcs.lastExit().exited);
 }
 
+// Range finders against trackPos (see RaceEndSendsShutdownAndTorcsExits) on other tracks:
+// an oval (long banked arcs) and a road course with varying width.
+TEST(TorcsLauncher, RangeFindersAgreeWithTrackPosOnOtherTracks) {
+  REQUIRE_TORCS();
+  for (const auto& [category, name] : {std::pair<std::string, std::string>{"oval", "a-speedway"},
+                                       std::pair<std::string, std::string>{"road", "e-track-2"}}) {
+    TorcsLaunchOptions o = freeOptions();
+    o.track_category = category;
+    o.track_name = name;
+    TorcsLauncher torcs(o);
+    torcs.start();
+    UdpPeer peer(torcs.port(0));
+    ASSERT_TRUE(peer.identify()) << name;
+    ScrState s = peer.state();
+    int checked = 0;
+    double worst = 0;
+    for (int i = 0; i < 3000; ++i) {
+      peer.send(keepLane(s, 70));
+      s = peer.state();
+      const double left = s.track_edges_m.front(), right = s.track_edges_m.back();
+      if (std::fabs(s.angle_rad) < 0.01 && std::fabs(s.track_position) < 0.9 && left > 0 && right > 0) {
+        worst = std::max(worst, std::fabs((left - right) + s.track_position * (left + right)));
+        ++checked;
+      }
+    }
+    EXPECT_GT(checked, 300) << name;
+    EXPECT_LT(worst, 0.05) << name << ": metres, over " << checked << " ticks";
+  }
+}
+
 TEST(TorcsLauncher, SilentClientEndsTheRaceInSyncMode) {
   REQUIRE_TORCS();
   TorcsLaunchOptions o = freeOptions();
