@@ -1,8 +1,15 @@
 #include "rcbc/ros/torcs_bridge.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -24,6 +31,27 @@ namespace {
 
 constexpr double kTickSeconds = 0.02;                 // one SCR game tick of simulated time
 constexpr std::uint64_t kMinTicksBetweenShifts = 10;  // the gearbox needs time to engage
+
+// A UDP port nothing is bound to right now (the kernel's pick), for ~port 0: lets several
+// bridges (tests run side by side) launch TORCS without agreeing on ports.
+int freeUdpPort() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0)
+    throw std::runtime_error(std::string("cannot open a UDP socket to find a free port: ") +
+                             std::strerror(errno));
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  socklen_t len = sizeof addr;
+  int port = -1;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0)
+    port = ntohs(addr.sin_port);
+  ::close(fd);
+  if (port <= 0) throw std::runtime_error("cannot find a free UDP port; set ~port explicitly");
+  return port;
+}
 
 constexpr const char* kWhere = "config/torcs_bridge.yaml or the launch file";
 
@@ -52,13 +80,18 @@ TorcsBridgeParameters readTorcsBridgeParameters(const ros::NodeHandle& nh) {
   p.base_frame = readParameter(nh, "base_frame", p.base_frame);
   p.diagnostic_period = readParameter(nh, "diagnostic_period", p.diagnostic_period);
   p.exit_at_race_end = readParameter(nh, "exit_at_race_end", p.exit_at_race_end);
+  p.wait_for_subscribers = readParameter(nh, "wait_for_subscribers", p.wait_for_subscribers);
+  p.subscriber_wait_timeout = readParameter(nh, "subscriber_wait_timeout", p.subscriber_wait_timeout);
+  requireInRange(nh, "wait_for_subscribers", p.wait_for_subscribers, 0, 1000, "", kWhere);
+  requireInRange(nh, "subscriber_wait_timeout", p.subscriber_wait_timeout, 0, 3600, "s (wall)", kWhere);
 
   if (p.launch_torcs && p.track.empty())
     throw std::invalid_argument(
         "parameter " + nh.resolveName("track") +
         " is empty; name a TORCS track, e.g. g-track-1 (ls /usr/share/games/torcs/tracks/*)");
   requireInRange(nh, "laps", p.laps, 1, 1000, "laps", kWhere);
-  requireInRange(nh, "port", p.port, 1, 65535, "", kWhere);
+  requireInRange(nh, "port", p.port, p.launch_torcs ? 0 : 1, 65535,
+                 p.launch_torcs ? "(0 = any free port)" : "", kWhere);
   if (!p.launch_torcs && p.host.empty())
     throw std::invalid_argument("parameter " + nh.resolveName("host") +
                                 " is empty; give the SCR server's address");
@@ -90,6 +123,7 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
                                ros::TransportHints().tcpNoDelay());
   restart_srv_ = private_nh_.advertiseService("restart", &TorcsBridge::restartCallback, this);
 
+  if (params_.launch_torcs && params_.port == 0) params_.port = freeUdpPort();
   rcbc::torcs::ScrClientConfig cc;
   cc.host = params_.launch_torcs ? "127.0.0.1" : params_.host;
   cc.port = params_.port;
@@ -348,6 +382,19 @@ void TorcsBridge::run() {
     ROS_INFO("torcs_bridge: TORCS started (pid %d, track %s, %d laps, run dir %s, log %s)",
              static_cast<int>(launcher_->pid()), params_.track.c_str(), params_.laps,
              launcher_->runDir().c_str(), launcher_->logPath().c_str());
+  }
+  if (params_.wait_for_subscribers > 0) {
+    // The race starts when the client identifies: hold it until the recorder and the driver
+    // listen, so a recording holds the race from its first tick.
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params_.subscriber_wait_timeout);
+    while (ros::ok() &&
+           state_pub_.getNumSubscribers() < static_cast<std::uint32_t>(params_.wait_for_subscribers) &&
+           ros::WallTime::now() < give_up)
+      ros::WallDuration(0.01).sleep();
+    if (state_pub_.getNumSubscribers() < static_cast<std::uint32_t>(params_.wait_for_subscribers))
+      ROS_WARN(
+          "torcs_bridge: only %u of the %d vehicle/state subscribers awaited after %.1f s; starting anyway",
+          state_pub_.getNumSubscribers(), params_.wait_for_subscribers, params_.subscriber_wait_timeout);
   }
   rate_wall_prev_ = ros::WallTime::now();
   if (!establishLink(false)) return;

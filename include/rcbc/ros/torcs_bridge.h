@@ -46,7 +46,7 @@ struct TorcsBridgeParameters {
   bool headless = true;                 // ~headless: console mode (no display, faster than real time)
   // SCR link
   std::string host = "127.0.0.1";   // ~host (ignored when launching: always localhost)
-  int port = 3001;                  // ~port: SCR port (3001 + robot index)
+  int port = 3001;                  // ~port: SCR port (3001 + robot index); 0 when launching: any free port
   bool synchronous = true;          // ~synchronous: the server waits for every action
   double handshake_timeout = 10.0;  // ~handshake_timeout (s, wall)
   double receive_timeout = 1.0;     // ~receive_timeout (s, wall): no state this long = link lost
@@ -65,6 +65,10 @@ struct TorcsBridgeParameters {
   double diagnostic_period = 1.0;        // ~diagnostic_period (s, wall)
   // Race end
   bool exit_at_race_end = false;  // ~exit_at_race_end: shut the node down at ***shutdown***
+  // Start
+  int wait_for_subscribers = 0;           // ~wait_for_subscribers: hold the race start until
+                                          // vehicle/state has this many subscribers
+  double subscriber_wait_timeout = 30.0;  // ~subscriber_wait_timeout (s, wall): then start anyway
 };
 
 // Reads the private parameters of `nh` (a "~" NodeHandle). Throws std::invalid_argument
