@@ -106,7 +106,7 @@ TEST(TransitionBag, ClearErrorsForMissingTruncatedWrongTypeAndEmptyTopic) {
 
 TEST(TransitionBag, ShippedGridWorldDemonstrationEndsAtTheFiftyGoal) {
   const auto d = rcbc_ros::readTransitionBag(RCBC_SOURCE_DIR "/bags/gridworld_demo.bag");
-  EXPECT_EQ(d.size(), 15);
+  EXPECT_EQ(d.size(), 19);
   EXPECT_EQ(d.numEpisodes(), 1);
   EXPECT_DOUBLE_EQ(d.rewards().back(), 50.0);
   EXPECT_TRUE(d.dones().back());

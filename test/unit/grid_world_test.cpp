@@ -35,8 +35,8 @@ TEST(GridWorld, ShippedLayoutHasTheTwoDoorsAndGoals) {
   int wall_cells = 0;
   for (int y = 0; y < 10; ++y) wall_cells += layout.isWall({4, y});
   EXPECT_EQ(wall_cells, 8);
-  EXPECT_FALSE(layout.isWall({4, 3}));
-  EXPECT_FALSE(layout.isWall({4, 7}));
+  EXPECT_FALSE(layout.isWall({4, 5}));  // lower door
+  EXPECT_FALSE(layout.isWall({4, 8}));  // upper door
 }
 
 TEST(GridWorld, DemonstrationPassesTheLowerDoorAndEndsAtFifty) {
@@ -54,7 +54,7 @@ TEST(GridWorld, DemonstrationPassesTheLowerDoorAndEndsAtFifty) {
 TEST(GridWorld, DemonstrateMovesRecordsThePairsUpToTheGoal) {
   GridWorld env(shippedLayout());
   const auto demo = demonstrateMoves(env, shippedDemoMoves());
-  EXPECT_EQ(demo.size(), 15);
+  EXPECT_EQ(demo.size(), 19);
   EXPECT_EQ(demo.numEpisodes(), 1);
   EXPECT_DOUBLE_EQ(demo.observations()(0, 0), 1.0);  // the first observation is the start cell
   EXPECT_DOUBLE_EQ(demo.actions()(0, 0), GridWorld::kRight);
@@ -65,7 +65,7 @@ TEST(GridWorld, DemonstrateMovesRecordsThePairsUpToTheGoal) {
 TEST(GridWorld, UpperDoorRouteReachesHundredInEighteenSteps) {
   GridWorld env(shippedLayout());
   Step step;
-  const auto [total, cell] = play(env, "UUUUUUURRRRRRRRRUU", step);
+  const auto [total, cell] = play(env, "UUUUUUUURRRRRRRRRU", step);
   EXPECT_DOUBLE_EQ(total, 100.0);
   EXPECT_EQ(cell, (GridCell{9, 9}));
   EXPECT_TRUE(step.terminated);
