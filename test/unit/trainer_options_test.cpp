@@ -18,6 +18,8 @@ TEST(TrainerOptions, SetsNestedFieldsOfEveryKind) {
   setTrainerOption(c, "constrain2.epsilon", "1e-10");
   setTrainerOption(c, "ppo.normalize_rewards", "true");
   setTrainerOption(c, "rcbc.alpha_samples", "0.2,0.6, 1.0");
+  setTrainerOption(c, "rcbc.estimate", "discounted_episode_return");
+  setTrainerOption(c, "rcbc.bc_label_smoothing", "0.05");
   EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Rcbc);
   EXPECT_DOUBLE_EQ(c.ppo.learning_rate, 1e-3);
   EXPECT_EQ(c.ppo.epochs, 4);
@@ -29,6 +31,8 @@ TEST(TrainerOptions, SetsNestedFieldsOfEveryKind) {
   EXPECT_DOUBLE_EQ(c.constrain2.epsilon, 1e-10);
   EXPECT_TRUE(c.ppo.normalize_rewards);
   EXPECT_EQ(c.rcbc.alpha_samples, (std::vector<double>{0.2, 0.6, 1.0}));
+  EXPECT_EQ(c.rcbc.estimate, rcbc::rl::ConstraintEstimate::DiscountedEpisodeReturn);
+  EXPECT_DOUBLE_EQ(c.rcbc.bc_label_smoothing, 0.05);
 }
 
 TEST(TrainerOptions, RefusesMistakesNamingTheKeyAndChangesNothing) {
@@ -51,6 +55,7 @@ TEST(TrainerOptions, RefusesMistakesNamingTheKeyAndChangesNothing) {
   expectRefused("algorithm", "sac", "'algorithm'");
   expectRefused("policy.hidden_sizes", "64,-1", "positive");
   expectRefused("rcbc.alpha_samples", "0.2,x", "not a number");
+  expectRefused("rcbc.bc_label_smoothing", "1.5", "outside");
   EXPECT_DOUBLE_EQ(c.ppo.learning_rate, before);
   EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Ppo);
 }
