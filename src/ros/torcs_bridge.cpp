@@ -202,6 +202,7 @@ bool TorcsBridge::restartCallback(std_srvs::Trigger::Request&, std_srvs::Trigger
 }
 
 bool TorcsBridge::establishLink(bool relaunch) {
+  int failed_handshakes = 0;
   while (ros::ok()) {
     try {
       if (launcher_ && (relaunch || !launcher_->isRunning())) {
@@ -224,7 +225,10 @@ bool TorcsBridge::establishLink(bool relaunch) {
                 launcher_ ? (" (TORCS log tail: " + launcher_->logTail(600) + ")").c_str() : "");
       updater_.force_update();
       if (launcher_) {
-        relaunch = true;
+        // A loaded machine can take longer than one handshake to start TORCS: keep waiting
+        // while it runs, relaunch when it died or after three silent handshakes.
+        relaunch = ++failed_handshakes >= 3;
+        if (relaunch) failed_handshakes = 0;
       } else {
         ros::WallDuration(0.5).sleep();
       }
