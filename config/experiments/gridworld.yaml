@@ -13,7 +13,7 @@ name: gridworld
 env: {name: gridworld, layout: config/gridworld/two_doors.txt}
 demonstrations: {bag: bags/gridworld_demo.bag}
 seeds: [1, 2, 3, 4, 5]
-iterations: 200
+iterations: 150
 evaluation: {episodes: 1, max_steps: 60}
 common:
   # One-hot observations: the network is a table in disguise; no normaliser needed.

@@ -2,7 +2,7 @@
 // config/gridworld/two_doors.txt and demonstration config/gridworld/demo_path.txt, with the
 // trainer settings of config/experiments/gridworld.yaml. Each test trains one seed and checks
 // the greedy path: which door it passes first and which goal it ends at.
-// Budget: the experiment's 200 iterations x 512 steps (about 1.5 s of CPU per test). The
+// Budget: the experiment's 150 iterations x 512 steps (about 1.2 s of CPU per test). The
 // configuration is the experiment's, so its 5-seed runs (/work/notes/gridworld_results.md) are
 // the calibration: the outcome each test asserts is the one seen on the seeds noted per test
 // (build with -DRCBC_SEED_OFFSET=k to re-run on other seeds).
@@ -32,7 +32,7 @@ const std::string kLayout = std::string(RCBC_SOURCE_DIR) + "/config/gridworld/tw
 const std::string kDemo = std::string(RCBC_SOURCE_DIR) + "/config/gridworld/demo_path.txt";
 constexpr GridCell kUpperDoor{4, 8};
 constexpr GridCell kLowerDoor{4, 5};
-constexpr int kIterations = 200;
+constexpr int kIterations = 150;
 
 // config/experiments/gridworld.yaml, "common" (keep the two in step).
 TrainerConfig gridConfig(Algorithm algorithm, double alpha, std::uint64_t seed) {
