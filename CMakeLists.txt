@@ -35,7 +35,7 @@ set(RCBC_ROS_COMPONENTS roscpp rosbag std_msgs geometry_msgs nav_msgs diagnostic
 
 if(NOT RCBC_CORE_ONLY)
   find_package(catkin REQUIRED COMPONENTS ${RCBC_ROS_COMPONENTS} message_generation)
-  add_message_files(FILES VehicleState.msg VehicleCommand.msg Transition.msg TrainingStatus.msg)
+  add_message_files(FILES VehicleState.msg VehicleCommand.msg Transition.msg TrainingStatus.msg PolicyStatus.msg)
   add_service_files(FILES SetAlpha.srv)
   generate_messages(DEPENDENCIES std_msgs)
   catkin_package(

@@ -16,6 +16,10 @@ using EnvOptions = std::map<std::string, std::string>;
 //   "gridworld"                 layout (path, default config/gridworld/two_doors.txt)
 //   "inverted_pendulum"         model (MJCF path), target (cart x, default 0.5), max_episode_steps (1000)
 //   "inverted_double_pendulum"  model, target (default 0.3), max_episode_steps (1000)
+//   "torcs"                     TORCS started by the env (console mode): track (g-track-1),
+//                               track_category (road), race_laps (20: TORCS's race, restarted
+//                               per episode), max_laps (1 per episode), max_steps (20000),
+//                               port (3001)
 // Relative paths are taken from `base_dir` (the package directory). Throws std::invalid_argument for an unknown name
 // or option, naming it and the known ones.
 std::unique_ptr<Env> makeEnv(const std::string& name, const EnvOptions& options, const std::string& base_dir);

@@ -8,6 +8,7 @@
 
 #include "rcbc/envs/grid_world.h"
 #include "rcbc/envs/mujoco_pendulum.h"
+#include "rcbc/envs/torcs_env.h"
 
 namespace rcbc::envs {
 
@@ -71,8 +72,22 @@ std::unique_ptr<Env> makeEnv(const std::string& name, const EnvOptions& options,
     if (single) return std::make_unique<InvertedPendulumEnv>(model, target, steps);
     return std::make_unique<InvertedDoublePendulumEnv>(model, target, steps);
   }
+  if (name == "torcs") {
+    // TORCS launched by the env itself (TorcsEnvConfig::launch), console mode.
+    checkOptions(name, options, {"track", "track_category", "race_laps", "max_laps", "max_steps", "port"});
+    TorcsEnvConfig config;
+    torcs::TorcsLaunchOptions launch;
+    launch.track_name = option(options, "track", launch.track_name);
+    launch.track_category = option(options, "track_category", launch.track_category);
+    launch.laps = static_cast<int>(number(name, options, "race_laps", launch.laps));
+    launch.base_port = static_cast<int>(number(name, options, "port", launch.base_port));
+    config.max_laps = static_cast<int>(number(name, options, "max_laps", config.max_laps));
+    config.max_steps = static_cast<int>(number(name, options, "max_steps", config.max_steps));
+    config.launch = launch;
+    return std::make_unique<TorcsEnv>(std::move(config));
+  }
   throw std::invalid_argument("unknown env '" + name +
-                              "' (known: gridworld, inverted_pendulum, inverted_double_pendulum)");
+                              "' (known: gridworld, inverted_pendulum, inverted_double_pendulum, torcs)");
 }
 
 std::function<double(const Step&)> makeDistanceShaping(const Env& env, const std::string& metric, double weight,

@@ -1,0 +1,35 @@
+<!-- Drive in TORCS with a trained checkpoint: the bridge (torcs.launch) and policy_node.
+       roslaunch rcbc drive.launch policy:=$HOME/rcbc_runs/rcbc_torcs.ckpt
+       rosservice call /policy/set_alpha 0.6     (alpha-conditioned checkpoint or a policy_library)
+       rostopic echo /policy/status
+     A checkpoint announced on /trainer/checkpoint (a trainer_node running alongside) is
+     picked up at once; rosservice call /policy/reload reads the file in use again. -->
+<launch>
+  <arg name="policy" default="$(env HOME)/rcbc_runs/rcbc_torcs.ckpt" doc="checkpoint to drive with (trained on env torcs)"/>
+  <arg name="alpha" default="-1" doc="initial alpha for an alpha-conditioned checkpoint; negative: the checkpoint's"/>
+  <arg name="deterministic" default="true" doc="true: the policy's mean action; false: sample from it"/>
+  <arg name="track" default="g-track-1" doc="TORCS track name"/>
+  <arg name="laps" default="1" doc="race length in laps"/>
+  <arg name="headless" default="true" doc="true: console mode, no display; false: TORCS window (needs DISPLAY)"/>
+  <arg name="port" default="3001" doc="SCR UDP port; 0: any free port"/>
+  <arg name="real_time_factor" default="0.0" doc="cap on simulated/wall speed: 1 = real time (to watch), 0 = as fast as possible"/>
+  <arg name="exit_at_race_end" default="true" doc="true: end the launch when the race ends"/>
+
+  <include file="$(find rcbc)/launch/torcs.launch">
+    <arg name="track" value="$(arg track)"/>
+    <arg name="laps" value="$(arg laps)"/>
+    <arg name="headless" value="$(arg headless)"/>
+    <arg name="port" value="$(arg port)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="exit_at_race_end" value="$(arg exit_at_race_end)"/>
+    <arg name="wait_for_subscribers" value="1"/>  <!-- the race starts once the policy listens -->
+  </include>
+
+  <node pkg="rcbc" type="policy_node" name="policy" output="screen" required="true">
+    <rosparam command="load" file="$(find rcbc)/config/policy.yaml"/>
+    <param name="package_dir" value="$(find rcbc)"/>
+    <param name="policy" value="$(arg policy)"/>
+    <param name="alpha" type="double" value="$(arg alpha)"/>
+    <param name="deterministic" value="$(arg deterministic)"/>
+  </node>
+</launch>

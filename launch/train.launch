@@ -1,0 +1,39 @@
+<!-- Train RCBC (or a baseline) with trainer_node from demonstration bags.
+       roslaunch rcbc train.launch                                  (Grid-World, config/train_gridworld.yaml)
+       roslaunch rcbc train.launch config:=inverted_pendulum alpha:=0.9 iterations:=20
+       rosservice call /trainer/set_alpha 0.5                       (while it trains)
+       rostopic echo /trainer/status
+     Ctrl-C finishes the iteration, saves a checkpoint and exits. -->
+<launch>
+  <arg name="config" default="gridworld" doc="trainer configuration: config/train_CONFIG.yaml (gridworld, inverted_pendulum, inverted_double_pendulum)"/>
+  <arg name="algorithm" default="" doc="ppo, ppo_rs, ppo_gail, rcbc or constrain2; empty: the config's"/>
+  <arg name="alpha" default="" doc="reward threshold ratio alpha (threshold = alpha x R_max); empty: the config's trainer/rcbc/alpha"/>
+  <arg name="iterations" default="" doc="training iterations (0: until Ctrl-C); empty: the config's"/>
+  <arg name="seed" default="" doc="random seed; empty: the config's trainer/seed"/>
+  <arg name="demonstrations" default="" doc="demonstration bag path or glob (relative to the package or absolute); empty: the config's list"/>
+  <arg name="output" default="$(env HOME)/rcbc_runs" doc="directory for checkpoints and the CSV log"/>
+  <arg name="run_name" default="" doc="file name stem of checkpoints and log; empty: algorithm_env"/>
+  <arg name="checkpoint_every" default="" doc="iterations between checkpoints (0: only at the end); empty: the config's"/>
+  <arg name="init_checkpoint" default="" doc="start from this checkpoint: model correction (Eq. 7) or resume, see init_mode"/>
+  <arg name="init_mode" default="correct" doc="with init_checkpoint: correct (RCBC model correction, threshold alpha x Q_old) or resume (continue that run)"/>
+  <arg name="alpha_min" default="" doc="smallest alpha ~set_alpha accepts; empty: the config's"/>
+  <arg name="alpha_max" default="" doc="largest alpha ~set_alpha accepts; empty: the config's"/>
+
+  <node pkg="rcbc" type="trainer_node" name="trainer" output="screen" required="true">
+    <rosparam command="load" file="$(find rcbc)/config/train_$(arg config).yaml"/>
+    <param name="package_dir" value="$(find rcbc)"/>
+    <param name="checkpoint_dir" value="$(arg output)"/>
+    <param name="log_dir" value="$(arg output)"/>
+    <param name="init_mode" value="$(arg init_mode)"/>
+    <param if="$(eval init_checkpoint != '')" name="init_checkpoint" value="$(arg init_checkpoint)"/>
+    <param if="$(eval algorithm != '')" name="algorithm" value="$(arg algorithm)"/>
+    <param if="$(eval alpha != '')" name="trainer/rcbc/alpha" type="double" value="$(arg alpha)"/>
+    <param if="$(eval iterations != '')" name="iterations" type="int" value="$(arg iterations)"/>
+    <param if="$(eval seed != '')" name="trainer/seed" type="int" value="$(arg seed)"/>
+    <param if="$(eval demonstrations != '')" name="demonstrations" type="str" value="$(arg demonstrations)"/>
+    <param if="$(eval run_name != '')" name="run_name" value="$(arg run_name)"/>
+    <param if="$(eval checkpoint_every != '')" name="checkpoint_every" type="int" value="$(arg checkpoint_every)"/>
+    <param if="$(eval alpha_min != '')" name="alpha_min" type="double" value="$(arg alpha_min)"/>
+    <param if="$(eval alpha_max != '')" name="alpha_max" type="double" value="$(arg alpha_max)"/>
+  </node>
+</launch>

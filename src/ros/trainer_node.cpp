@@ -1,0 +1,463 @@
+#include "rcbc/ros/trainer_node.h"
+
+#include <glob.h>
+
+#include <rcbc/TrainingStatus.h>
+#include <std_msgs/String.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "rcbc/envs/env_factory.h"
+#include "rcbc/rl/trainer_options.h"
+#include "rcbc/ros/private_parameters.h"
+#include "rcbc/ros/transition_bag.h"
+#include "rcbc/ros/vehicle_demonstrations.h"
+
+namespace fs = std::filesystem;
+
+namespace rcbc_ros {
+
+std::atomic<bool> TrainerNode::stop_requested_{false};
+
+namespace {
+
+constexpr const char* kWhere = "config/train_*.yaml or the launch file";
+
+std::string xmlRpcScalar(XmlRpc::XmlRpcValue& v, const std::string& name) {
+  std::ostringstream os;
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return static_cast<bool>(v) ? "true" : "false";
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return std::to_string(static_cast<int>(v));
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      os << std::setprecision(17) << static_cast<double>(v);
+      return os.str();
+    case XmlRpc::XmlRpcValue::TypeString:
+      return static_cast<std::string>(v);
+    default:
+      throw std::invalid_argument("parameter " + name + " must be a number, boolean or string");
+  }
+}
+
+// {ppo: {gamma: 0.9}, policy: {hidden_sizes: [64, 64]}} -> "ppo.gamma" = "0.9",
+// "policy.hidden_sizes" = "64,64" (the layout setTrainerOption expects).
+void flatten(XmlRpc::XmlRpcValue& v, const std::string& key, const std::string& name,
+             std::map<std::string, std::string>& out) {
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeStruct) {
+    for (auto& kv : v)
+      flatten(kv.second, key.empty() ? kv.first : key + "." + kv.first, name + "/" + kv.first, out);
+  } else if (v.getType() == XmlRpc::XmlRpcValue::TypeArray) {
+    std::string joined;
+    for (int i = 0; i < v.size(); ++i) joined += (i ? "," : "") + xmlRpcScalar(v[i], name);
+    out[key] = joined;
+  } else {
+    out[key] = xmlRpcScalar(v, name);
+  }
+}
+
+std::string resolvePath(const std::string& path, const std::string& base) {
+  if (path.empty() || fs::path(path).is_absolute() || base.empty()) return path;
+  return (fs::path(base) / path).string();
+}
+
+std::string num(double v, int precision = 6) {
+  if (std::isnan(v)) return "nan";
+  std::ostringstream s;
+  s << std::setprecision(precision) << v;
+  return s.str();
+}
+
+std::string duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  std::ostringstream os;
+  if (s >= 3600) os << s / 3600 << "h";
+  os << std::setw(s >= 3600 ? 2 : 1) << std::setfill('0') << (s / 60) % 60 << "m" << std::setw(2) << s % 60
+     << "s";
+  return os.str();
+}
+
+bool usesDemonstrations(rcbc::rl::Algorithm a) {
+  return a == rcbc::rl::Algorithm::Rcbc || a == rcbc::rl::Algorithm::Constrain2 ||
+         a == rcbc::rl::Algorithm::PpoGail;
+}
+
+}  // namespace
+
+std::vector<std::string> expandDemonstrationPaths(const std::vector<std::string>& entries,
+                                                  const std::string& package_dir) {
+  std::vector<std::string> out;
+  for (const auto& entry : entries) {
+    const std::string pattern = resolvePath(entry, package_dir);
+    if (pattern.find_first_of("*?[") == std::string::npos) {
+      out.push_back(pattern);
+      continue;
+    }
+    glob_t g{};
+    if (::glob(pattern.c_str(), 0, nullptr, &g) == 0) {
+      for (std::size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);  // glob sorts
+    } else {
+      out.push_back(pattern);  // reported by the reader as "no such file"
+    }
+    ::globfree(&g);
+  }
+  return out;
+}
+
+TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
+  TrainerNodeParameters p;
+  p.package_dir = readParameter(nh, "package_dir", std::string());
+  if (p.package_dir.empty()) {
+    const char* dir = std::getenv("RCBC_PACKAGE_DIR");
+    p.package_dir = dir ? dir : fs::current_path().string();
+  }
+  p.env = readParameter(nh, "env", p.env);
+  if (nh.hasParam("env_options")) {
+    XmlRpc::XmlRpcValue v;
+    nh.getParam("env_options", v);
+    if (v.getType() != XmlRpc::XmlRpcValue::TypeStruct)
+      throw std::invalid_argument("parameter " + nh.resolveName("env_options") +
+                                  " must be a map of env options");
+    flatten(v, "", nh.resolveName("env_options"), p.env_options);
+  }
+  p.algorithm = readParameter(nh, "algorithm", p.algorithm);
+  if (nh.hasParam("trainer")) {
+    XmlRpc::XmlRpcValue v;
+    nh.getParam("trainer", v);
+    if (v.getType() != XmlRpc::XmlRpcValue::TypeStruct)
+      throw std::invalid_argument("parameter " + nh.resolveName("trainer") +
+                                  " must be a map of trainer options (see rcbc/rl/trainer_options.h)");
+    flatten(v, "", nh.resolveName("trainer"), p.trainer_options);
+  }
+  if (nh.hasParam("demonstrations")) {
+    XmlRpc::XmlRpcValue v;
+    nh.getParam("demonstrations", v);
+    if (v.getType() == XmlRpc::XmlRpcValue::TypeString) {
+      const std::string s = v;
+      if (!s.empty()) p.demonstrations.push_back(s);
+    } else if (v.getType() == XmlRpc::XmlRpcValue::TypeArray) {
+      for (int i = 0; i < v.size(); ++i) {
+        if (v[i].getType() != XmlRpc::XmlRpcValue::TypeString)
+          throw std::invalid_argument("parameter " + nh.resolveName("demonstrations") +
+                                      " must list bag paths (strings)");
+        p.demonstrations.push_back(static_cast<std::string>(v[i]));
+      }
+    } else {
+      throw std::invalid_argument("parameter " + nh.resolveName("demonstrations") +
+                                  " must be a bag path, a glob or a list of them");
+    }
+  }
+  p.transition_topic = readParameter(nh, "transition_topic", p.transition_topic);
+  p.state_topic = readParameter(nh, "state_topic", p.state_topic);
+  p.command_topic = readParameter(nh, "command_topic", p.command_topic);
+  p.pairing_tolerance = readParameter(nh, "pairing_tolerance", p.pairing_tolerance);
+  requireInRange(nh, "pairing_tolerance", p.pairing_tolerance, 0.0, 10.0, "s", kWhere);
+  p.iterations = readParameter(nh, "iterations", p.iterations);
+  requireInRange(nh, "iterations", p.iterations, 0, 1e9, "", kWhere);
+  p.checkpoint_every = readParameter(nh, "checkpoint_every", p.checkpoint_every);
+  requireInRange(nh, "checkpoint_every", p.checkpoint_every, 0, 1e9, "", kWhere);
+  p.checkpoint_dir = readParameter(nh, "checkpoint_dir", p.checkpoint_dir);
+  if (p.checkpoint_dir.empty())
+    throw std::invalid_argument("parameter " + nh.resolveName("checkpoint_dir") +
+                                " is not set: give the directory for checkpoints");
+  p.checkpoint_dir = resolvePath(p.checkpoint_dir, p.package_dir);
+  p.run_name = readParameter(nh, "run_name", p.run_name);
+  p.log_dir = resolvePath(readParameter(nh, "log_dir", p.log_dir), p.package_dir);
+  p.alpha_min = readParameter(nh, "alpha_min", p.alpha_min);
+  p.alpha_max = readParameter(nh, "alpha_max", p.alpha_max);
+  requireInRange(nh, "alpha_min", p.alpha_min, 0.0, 1e6, "", kWhere);
+  requireInRange(nh, "alpha_max", p.alpha_max, p.alpha_min, 1e6, "(and >= ~alpha_min)", kWhere);
+  p.init_checkpoint = resolvePath(readParameter(nh, "init_checkpoint", p.init_checkpoint), p.package_dir);
+  p.init_mode = readParameter(nh, "init_mode", p.init_mode);
+  if (p.init_mode != "correct" && p.init_mode != "resume")
+    throw std::invalid_argument("parameter " + nh.resolveName("init_mode") + " = '" + p.init_mode +
+                                "': use correct (model correction, Eq. 7) or resume (continue the same run)");
+  p.num_workers = readParameter(nh, "num_workers", p.num_workers);
+  if (p.num_workers != 1)
+    throw std::invalid_argument(
+        "parameter " + nh.resolveName("num_workers") + " = " + std::to_string(p.num_workers) +
+        ": only 1 is supported so far (parallel TORCS collectors are not implemented)");
+  return p;
+}
+
+TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
+    : nh_(std::move(nh)),
+      private_nh_(std::move(private_nh)),
+      params_(readTrainerNodeParameters(private_nh_)) {
+  // Trainer options: ~trainer/..., then ~algorithm, each through the one mapping.
+  for (const auto& [key, value] : params_.trainer_options) {
+    try {
+      rcbc::rl::setTrainerOption(config_, key, value);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("parameter " + private_nh_.resolveName("trainer/" + key) + ": " + e.what() +
+                                  "; fix it in " + kWhere);
+    }
+  }
+  if (!params_.algorithm.empty()) {
+    try {
+      rcbc::rl::setTrainerOption(config_, "algorithm", params_.algorithm);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("parameter " + private_nh_.resolveName("algorithm") + ": " + e.what() +
+                                  " (use ppo, ppo_rs, ppo_gail, rcbc or constrain2)");
+    }
+  }
+  const double alpha = config_.rcbc.alpha;
+  if (!(alpha >= params_.alpha_min && alpha <= params_.alpha_max))
+    throw std::invalid_argument("parameter " + private_nh_.resolveName("trainer/rcbc/alpha") + " = " +
+                                num(alpha) + " is outside [~alpha_min, ~alpha_max] = [" +
+                                num(params_.alpha_min) + ", " + num(params_.alpha_max) + "]");
+  if (!params_.init_checkpoint.empty()) {
+    if (!fs::exists(params_.init_checkpoint))
+      throw std::invalid_argument("parameter " + private_nh_.resolveName("init_checkpoint") +
+                                  ": no such file " + params_.init_checkpoint);
+    if (params_.init_mode == "correct") {
+      if (config_.algorithm != rcbc::rl::Algorithm::Rcbc)
+        throw std::invalid_argument(
+            "parameter " + private_nh_.resolveName("init_checkpoint") +
+            " with ~init_mode correct needs ~algorithm rcbc (model correction, Eq. 7); "
+            "use ~init_mode resume to continue a " +
+            rcbc::rl::toString(config_.algorithm) + " run");
+      config_.rcbc.correction_checkpoint = params_.init_checkpoint;
+    }
+  }
+  if (params_.run_name.empty()) params_.run_name = rcbc::rl::toString(config_.algorithm) + "_" + params_.env;
+
+  try {
+    env_ = rcbc::envs::makeEnv(params_.env, params_.env_options, params_.package_dir);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("parameter " + private_nh_.resolveName("env") + " / " +
+                                private_nh_.resolveName("env_options") + ": " + e.what());
+  }
+
+  loadDemonstrations();
+  if (usesDemonstrations(config_.algorithm) && !has_demonstrations_)
+    throw std::invalid_argument("~algorithm " + rcbc::rl::toString(config_.algorithm) +
+                                " needs demonstrations, and none could be read: set parameter " +
+                                private_nh_.resolveName("demonstrations") + " to usable bags");
+  trainer_ =
+      std::make_unique<rcbc::rl::Trainer>(*env_, config_, has_demonstrations_ ? &demonstrations_ : nullptr);
+  if (!params_.init_checkpoint.empty() && params_.init_mode == "resume") {
+    trainer_->load(params_.init_checkpoint);
+    ROS_INFO("trainer: resumed from %s at iteration %d", params_.init_checkpoint.c_str(),
+             trainer_->iteration());
+  } else if (!params_.init_checkpoint.empty()) {
+    ROS_INFO("trainer: correcting the model in %s (Eq. 7: threshold = alpha x Q_old)",
+             params_.init_checkpoint.c_str());
+  }
+  alpha_ = trainer_->alpha();
+  private_nh_.setParam("alpha", alpha_);
+
+  fs::create_directories(params_.checkpoint_dir);
+  if (!params_.log_dir.empty()) {
+    fs::create_directories(params_.log_dir);
+    csv_path_ = (fs::path(params_.log_dir) / (params_.run_name + ".csv")).string();
+    csv_.open(csv_path_);
+    if (!csv_) throw std::runtime_error("cannot write the training log " + csv_path_ + " (~log_dir)");
+    csv_
+        << "iteration,env_steps,episodes,return,length,alpha,threshold,lambda,constraint,bc_loss,policy_loss,"
+           "value_loss,entropy,approx_kl,divergences,steps_per_second";
+    for (const auto& m : env_->metricNames()) csv_ << "," << m;
+    csv_ << "\n" << std::flush;
+  }
+
+  status_pub_ = private_nh_.advertise<rcbc::TrainingStatus>("status", 10, true);
+  checkpoint_pub_ = private_nh_.advertise<std_msgs::String>("checkpoint", 10, true);
+  set_alpha_srv_ = private_nh_.advertiseService("set_alpha", &TrainerNode::setAlphaCallback, this);
+  ROS_INFO("trainer: %s on %s, alpha %s in [%s, %s], %s iterations, checkpoints in %s%s",
+           rcbc::rl::toString(config_.algorithm).c_str(), params_.env.c_str(), num(alpha_).c_str(),
+           num(params_.alpha_min).c_str(), num(params_.alpha_max).c_str(),
+           params_.iterations ? std::to_string(params_.iterations).c_str() : "unlimited",
+           params_.checkpoint_dir.c_str(), csv_path_.empty() ? "" : (", log " + csv_path_).c_str());
+}
+
+TrainerNode::~TrainerNode() = default;
+
+void TrainerNode::loadDemonstrations() {
+  const auto paths = expandDemonstrationPaths(params_.demonstrations, params_.package_dir);
+  const bool vehicle = params_.env == "torcs";
+  const int obs_size = env_->observationSpace().size;
+  const int act_size = env_->actionSpace().vectorSize();
+  int used = 0;
+  for (const auto& path : paths) {
+    try {
+      rcbc::data::DemonstrationDataset d;
+      if (vehicle) {
+        VehiclePairingOptions o;
+        o.state_topic = params_.state_topic;
+        o.command_topic = params_.command_topic;
+        o.tolerance = params_.pairing_tolerance;
+        VehicleBagReport report;
+        d = readVehicleBag(path, o, &report);
+        ROS_INFO("trainer: demonstrations %s: %s", path.c_str(), report.summary().c_str());
+      } else {
+        BagReadReport report;
+        d = readTransitionBag(path, params_.transition_topic, &report);
+        ROS_INFO(
+            "trainer: demonstrations %s: kept %d of %d Transition messages (%d episode(s))%s", path.c_str(),
+            report.kept, report.messages, d.numEpisodes(),
+            report.skipped
+                ? ("; skipped " + std::to_string(report.skipped) + ": " + report.first_skip_reason).c_str()
+                : "");
+      }
+      if (d.observationSize() != obs_size || d.actionSize() != act_size)
+        throw std::runtime_error("demonstration bag " + path + ": observation/action sizes " +
+                                 std::to_string(d.observationSize()) + "/" + std::to_string(d.actionSize()) +
+                                 " do not match env '" + params_.env + "' (" + std::to_string(obs_size) +
+                                 "/" + std::to_string(act_size) + ")");
+      if (!has_demonstrations_) {
+        demonstrations_ = d;
+        has_demonstrations_ = true;
+      } else {
+        demonstrations_.append(d);
+      }
+      ++used;
+    } catch (const std::exception& e) {
+      ROS_ERROR("trainer: %s; continuing with the other bags", e.what());
+    }
+  }
+  if (!paths.empty())
+    ROS_INFO("trainer: %d demonstration pairs in %d episode(s) from %d of %zu bag(s)",
+             has_demonstrations_ ? demonstrations_.size() : 0,
+             has_demonstrations_ ? demonstrations_.numEpisodes() : 0, used, paths.size());
+}
+
+bool TrainerNode::setAlphaCallback(rcbc::SetAlpha::Request& req, rcbc::SetAlpha::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  res.previous = alpha_;
+  std::ostringstream why;
+  if (!std::isfinite(req.alpha)) {
+    why << "alpha " << req.alpha << " is not finite";
+  } else if (req.alpha < params_.alpha_min || req.alpha > params_.alpha_max) {
+    why << "alpha " << num(req.alpha) << " is outside [" << num(params_.alpha_min) << ", "
+        << num(params_.alpha_max) << "] (~alpha_min, ~alpha_max)";
+  }
+  if (!why.str().empty()) {
+    res.success = false;
+    res.message = why.str() + "; alpha stays " + num(alpha_);
+    ROS_WARN("trainer: set_alpha refused: %s", res.message.c_str());
+    return true;
+  }
+  const double old = alpha_;
+  alpha_ = req.alpha;
+  alpha_pending_ = true;
+  private_nh_.setParam("alpha", alpha_);
+  res.success = true;
+  const std::string threshold = config_.rcbc.correction_checkpoint.empty()
+                                    ? "threshold " + num(alpha_ * config_.rcbc.r_max)
+                                    : "threshold alpha x Q_old";
+  res.message = "alpha " + num(old) + " -> " + num(alpha_) + " (" + threshold +
+                "), applied from the next iteration (the one in progress finishes with the old value)";
+  ROS_INFO("trainer: set_alpha %s", res.message.c_str());
+  return true;
+}
+
+void TrainerNode::applyPendingAlpha() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!alpha_pending_) return;
+  const double old = trainer_->alpha();
+  trainer_->setAlpha(alpha_);
+  alpha_pending_ = false;
+  ROS_INFO("trainer: alpha %s -> %s from iteration %d", num(old).c_str(), num(alpha_).c_str(),
+           trainer_->iteration() + 1);
+}
+
+void TrainerNode::publishStatus(const rcbc::rl::IterationStats& s) {
+  rcbc::TrainingStatus msg;
+  msg.header.stamp = ros::Time::now();
+  msg.iteration = static_cast<std::uint32_t>(s.iteration);
+  msg.env_steps = static_cast<std::uint64_t>(s.env_steps);
+  msg.alpha = s.alpha;
+  msg.threshold = s.threshold;
+  msg.lambda = s.lambda;
+  msg.constraint_value = s.constraint;
+  msg.episode_return = s.mean_episode_return;
+  msg.bc_loss = s.bc_loss;
+  msg.smoothness = std::nan("");
+  for (std::size_t i = 0; i < s.metric_names.size() && i < s.metric_means.size(); ++i) {
+    if (s.metric_names[i] == "steering_change") msg.smoothness = s.metric_means[i];
+  }
+  msg.steps_per_second = s.steps_per_second;
+  status_pub_.publish(msg);
+}
+
+void TrainerNode::writeCsv(const rcbc::rl::IterationStats& s) {
+  if (!csv_.is_open()) return;
+  csv_ << s.iteration << "," << s.env_steps << "," << s.episodes << "," << num(s.mean_episode_return, 7)
+       << "," << num(s.mean_episode_length, 7) << "," << num(s.alpha, 7) << "," << num(s.threshold, 7) << ","
+       << num(s.lambda, 7) << "," << num(s.constraint, 7) << "," << num(s.bc_loss, 7) << ","
+       << num(s.policy_loss, 7) << "," << num(s.value_loss, 7) << "," << num(s.entropy, 7) << ","
+       << num(s.approx_kl, 7) << "," << s.divergences << "," << num(s.steps_per_second, 7);
+  for (double v : s.metric_means) csv_ << "," << num(v, 7);
+  csv_ << "\n" << std::flush;
+}
+
+void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_per_iteration) {
+  const std::string of = params_.iterations ? "/" + std::to_string(params_.iterations) : "";
+  const double left = params_.iterations ? (params_.iterations - s.iteration) * seconds_per_iteration : NAN;
+  ROS_INFO(
+      "trainer: it %d%s | steps %lld | return %s | lambda %s | constraint %s | alpha %s | %.0f steps/s | %s "
+      "left",
+      s.iteration, of.c_str(), s.env_steps, num(s.mean_episode_return, 5).c_str(), num(s.lambda, 4).c_str(),
+      num(s.constraint, 4).c_str(), num(s.alpha, 3).c_str(), s.steps_per_second,
+      params_.iterations ? duration(left).c_str() : "unlimited, Ctrl-C to stop,");
+}
+
+std::string TrainerNode::saveCheckpoint() {
+  std::ostringstream name;
+  name << params_.run_name << "_iter" << std::setw(6) << std::setfill('0') << trainer_->iteration()
+       << ".ckpt";
+  const std::string path = (fs::path(params_.checkpoint_dir) / name.str()).string();
+  const std::map<std::string, std::string> extra = {{"run_name", params_.run_name},
+                                                    {"source", "trainer_node"}};
+  trainer_->save(path, extra);  // atomic: Checkpoint::save writes <file>.tmp and renames it
+  // The latest one under a fixed name too, for drive.launch's default.
+  trainer_->save((fs::path(params_.checkpoint_dir) / (params_.run_name + ".ckpt")).string(), extra);
+  last_saved_iteration_ = trainer_->iteration();
+  std_msgs::String msg;
+  msg.data = path;
+  checkpoint_pub_.publish(msg);
+  ROS_INFO("trainer: checkpoint %s", path.c_str());
+  return path;
+}
+
+int TrainerNode::run() {
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  int done = 0;
+  double total_seconds = 0.0;
+  while (!stop_requested_ && ros::ok() &&
+         (params_.iterations == 0 || trainer_->iteration() < params_.iterations)) {
+    applyPendingAlpha();
+    const auto start = std::chrono::steady_clock::now();
+    const rcbc::rl::IterationStats stats = trainer_->iterate();
+    total_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ++done;
+    publishStatus(stats);
+    writeCsv(stats);
+    logProgress(stats, total_seconds / done);
+    if (params_.checkpoint_every > 0 && stats.iteration % params_.checkpoint_every == 0) saveCheckpoint();
+  }
+  if (stop_requested_) ROS_INFO("trainer: stop requested; saving after iteration %d", trainer_->iteration());
+  if (last_saved_iteration_ != trainer_->iteration()) saveCheckpoint();
+  // Give latched subscribers a moment to receive the last announcement before shutdown.
+  ros::WallDuration(0.2).sleep();
+  spinner.stop();
+  return done;
+}
+
+void TrainerNode::requestStop() { stop_requested_ = true; }
+
+void TrainerNode::installSignalHandlers() {
+  std::signal(SIGINT, [](int) { requestStop(); });
+  std::signal(SIGTERM, [](int) { requestStop(); });
+}
+
+}  // namespace rcbc_ros
