@@ -32,6 +32,9 @@
 //    (0 bootstrap on termination), R_hat(s,a) = alpha * Q_old(s,a) and the per-pair constraint
 //    is C(s,a) = Q_hat(s,a) - alpha * Q_old(s,a) with Q_hat = A_GAE + V(s) of the current
 //    critic (same discounted units as Q_old). The global C is the mean over visited pairs.
+//    With estimate DiscountedEpisodeReturn, Eq. 7 is taken at the episode's first pair instead:
+//    each pair of an episode gets C = G_gamma(episode) - alpha * V_old(s0) (the old policy's
+//    discounted return from the same start), as plain RCBC with R_hat = alpha * V_old(s0).
 //  - The multiplier is updated once per iteration, from the iteration's rollout, BEFORE the
 //    policy update (so the update already uses the new weights). Without an estimate (no
 //    episode finished, EpisodeReturn) lambda is unchanged.

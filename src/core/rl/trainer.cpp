@@ -179,6 +179,7 @@ struct Trainer::Impl {
   double episode_return = 0.0;
   double episode_discounted_return = 0.0;  // sum_t gamma^t r_t since the reset
   double episode_discount = 1.0;           // gamma^t of the next reward
+  double episode_old_value = 0.0;          // correction: V_old(s0) of the running episode
   int episode_length = 0;
   RolloutBuffer buffer;
   nn::Adam<float> adam;
@@ -450,7 +451,9 @@ IterationStats Trainer::iterate() {
   std::vector<double> finished_returns;
   std::vector<int> finished_lengths;
   std::vector<double> finished_discounted;
-  std::unordered_map<long long, double> finished_by_id;  // the constraint's return per episode
+  std::unordered_map<long long, double> finished_by_id;      // the constraint's return per episode
+  std::unordered_map<long long, double> finished_old_value;  // correction: V_old(s0) per episode
+  const bool correcting_episodes = correcting && rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
   std::vector<int> finished_alpha;
   if (correcting) m.q_old.resize(T);
   buf.size = 0;
@@ -463,6 +466,10 @@ IterationStats Trainer::iterate() {
       m.episode_discount = 1.0;
       m.episode_length = 0;
       ++m.episode_id;
+      if (correcting_episodes) {
+        m.old_policy->makeInputs(m.step.observation, m.old_input);
+        m.episode_old_value = m.old_policy->value(m.old_input);
+      }
       if (m.samplingAlpha())
         m.episode_alpha = uniformIndex(m.alpha_rng, static_cast<int>(m.alpha_samples.size()));
     }
@@ -527,6 +534,7 @@ IterationStats Trainer::iterate() {
                                          ? m.episode_discounted_return
                                          : m.episode_return;
       finished_alpha.push_back(m.episode_alpha);
+      if (correcting_episodes) finished_old_value[m.episode_id] = m.episode_old_value;
       m.need_reset = true;
     }
   }
@@ -649,6 +657,21 @@ IterationStats Trainer::iterate() {
     if (!finished_returns.empty()) {
       stats.constraint = c_sum / finished_returns.size();
       stats.threshold = threshold_sum / finished_returns.size();
+    }
+  } else if (correcting_episodes) {
+    // Eq. 7 at the episode's first pair: G_gamma(episode) >= alpha * V_old(s0).
+    double c_sum = 0.0, v_sum = 0.0;
+    for (const auto& [id, v0] : finished_old_value) {
+      c_sum += finished_by_id[id] - m.alpha * v0;
+      v_sum += v0;
+    }
+    if (!finished_old_value.empty()) {
+      stats.constraint = c_sum / static_cast<double>(finished_old_value.size());
+      stats.threshold = m.alpha * v_sum / static_cast<double>(finished_old_value.size());
+    }
+    for (int t = 0; t < T; ++t) {
+      const auto it = finished_old_value.find(buf.episode_ids[t]);
+      if (it != finished_old_value.end()) pair_c[t] = finished_by_id[it->first] - m.alpha * it->second;
     }
   } else if (correcting) {
     double c_sum = 0.0, q_old_sum = 0.0;
