@@ -288,6 +288,8 @@ void TrainerNode::loadDemonstrations() {
   int used = 0;
   for (const auto& path : paths) {
     try {
+      if (path.find_first_of("*?[") != std::string::npos && !fs::exists(path))
+        throw std::runtime_error("demonstration glob " + path + " matches no file");
       rcbc::data::DemonstrationDataset d;
       if (vehicle) {
         VehiclePairingOptions o;
