@@ -38,14 +38,9 @@ methods:
   - {name: rcbc_a0.4, algorithm: rcbc, rcbc: {alpha: 0.4}}
   - {name: rcbc_a0.6, algorithm: rcbc, rcbc: {alpha: 0.6}}
   - {name: rcbc_a0.8, algorithm: rcbc, rcbc: {alpha: 0.8}}
-  # Model correction (Eq. 7): start from each seed's PPO checkpoint, R_hat(s,a) = alpha *
-  # Q_old(s,a), per pair (the estimate option does not apply). No entropy bonus: where the
-  # ratio constraint has slack lambda(s) falls to 0, the reward term vanishes, and an entropy
-  # bonus then drifts those states to a uniform policy (greedy loops near +100 on 4/5 seeds);
-  # lambda lr 1: lambda stays high long enough for the lower region to be learned.
-  - {name: correct_a0.4, algorithm: rcbc, pretrained: ppo, ppo: {entropy_coef: 0.0},
-     rcbc: {alpha: 0.4, lagrange: {learning_rate: 1}}}
-  - {name: correct_a0.6, algorithm: rcbc, pretrained: ppo, ppo: {entropy_coef: 0.0},
-     rcbc: {alpha: 0.6, lagrange: {learning_rate: 1}}}
-  - {name: correct_a0.8, algorithm: rcbc, pretrained: ppo, ppo: {entropy_coef: 0.0},
-     rcbc: {alpha: 0.8, lagrange: {learning_rate: 1}}}
+  # Model correction (Eq. 7): start from each seed's PPO checkpoint; with the discounted
+  # episode-return estimate R_hat = alpha * V_old(s0), the PPO critic's value of the start
+  # (about 49.96 when it has converged), i.e. Eq. 7 at the episode's first pair.
+  - {name: correct_a0.4, algorithm: rcbc, pretrained: ppo, rcbc: {alpha: 0.4}}
+  - {name: correct_a0.6, algorithm: rcbc, pretrained: ppo, rcbc: {alpha: 0.6}}
+  - {name: correct_a0.8, algorithm: rcbc, pretrained: ppo, rcbc: {alpha: 0.8}}
