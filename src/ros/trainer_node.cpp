@@ -402,8 +402,8 @@ void TrainerNode::writeCsv(const rcbc::rl::IterationStats& s) {
 }
 
 void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_per_iteration) {
-  const std::string of = params_.iterations ? "/" + std::to_string(params_.iterations) : "";
-  const double left = params_.iterations ? (params_.iterations - s.iteration) * seconds_per_iteration : NAN;
+  const std::string of = last_iteration_ ? "/" + std::to_string(last_iteration_) : "";
+  const double left = last_iteration_ ? (last_iteration_ - s.iteration) * seconds_per_iteration : NAN;
   ROS_INFO(
       "trainer: it %d%s | steps %lld | return %s | lambda %s | constraint %s | alpha %s | %.0f steps/s | %s "
       "left",
@@ -435,8 +435,9 @@ int TrainerNode::run() {
   spinner.start();
   int done = 0;
   double total_seconds = 0.0;
-  while (!stop_requested_ && ros::ok() &&
-         (params_.iterations == 0 || trainer_->iteration() < params_.iterations)) {
+  // ~iterations more than the trainer has done (a resumed run continues its count).
+  last_iteration_ = params_.iterations ? trainer_->iteration() + params_.iterations : 0;
+  while (!stop_requested_ && ros::ok() && (last_iteration_ == 0 || trainer_->iteration() < last_iteration_)) {
     applyPendingAlpha();
     const auto start = std::chrono::steady_clock::now();
     const rcbc::rl::IterationStats stats = trainer_->iterate();

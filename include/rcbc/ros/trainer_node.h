@@ -44,7 +44,7 @@ struct TrainerNodeParameters {
   std::string state_topic = "vehicle/state";       // ~state_topic: vehicle bags
   std::string command_topic = "vehicle/command";   // ~command_topic: vehicle bags
   double pairing_tolerance = 0.02;                 // ~pairing_tolerance (s): latest answer to a state
-  int iterations = 100;                            // ~iterations: 0 = until Ctrl-C
+  int iterations = 100;               // ~iterations: to run (after a resumed run's own); 0 = until Ctrl-C
   int checkpoint_every = 10;          // ~checkpoint_every: iterations between checkpoints (0: end only)
   std::string checkpoint_dir;         // ~checkpoint_dir: where checkpoints go
   std::string run_name;               // ~run_name: file name stem (default <algorithm>_<env>)
@@ -107,6 +107,7 @@ class TrainerNode {
   std::ofstream csv_;
   std::string csv_path_;
   int last_saved_iteration_ = -1;
+  int last_iteration_ = 0;  // iteration at which run() stops (0: none)
 
   std::mutex mutex_;            // guards the fields below (service thread <-> training thread)
   double alpha_ = 0.0;          // alpha in force or requested (what ~set_alpha reports as previous)
