@@ -5,8 +5,11 @@
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "keyboard_teleop");
+  // Held outside the try: when the last NodeHandle goes, roscpp shuts down (and rosconsole
+  // with it), so a constructor's error would never be printed.
+  ros::NodeHandle nh, private_nh("~");
   try {
-    rcbc_ros::KeyboardTeleop teleop(ros::NodeHandle(), ros::NodeHandle("~"));
+    rcbc_ros::KeyboardTeleop teleop(nh, private_nh);
     teleop.run();
   } catch (const std::exception& e) {
     ROS_FATAL("keyboard_teleop: %s", e.what());

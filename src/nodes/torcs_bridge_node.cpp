@@ -10,8 +10,11 @@ int main(int argc, char** argv) {
   // SIGTERM (roslaunch's second signal, `timeout`, `kill`) must also end the loop, so the
   // destructor stops the TORCS process this node started.
   std::signal(SIGTERM, [](int) { ros::requestShutdown(); });
+  // Held outside the try: when the last NodeHandle goes, roscpp shuts down (and rosconsole
+  // with it), so a constructor's error would never be printed.
+  ros::NodeHandle nh, private_nh("~");
   try {
-    rcbc_ros::TorcsBridge bridge(ros::NodeHandle(), ros::NodeHandle("~"));
+    rcbc_ros::TorcsBridge bridge(nh, private_nh);
     ros::AsyncSpinner spinner(2);  // commands and ~restart; this thread runs the SCR loop
     spinner.start();
     bridge.run();
