@@ -136,6 +136,10 @@ if(RCBC_CORE_ONLY OR CATKIN_ENABLE_TESTING)
   endforeach()
 
   file(GLOB RCBC_BENCHES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/bench/*.cpp)
+  if(RCBC_CORE_ONLY)
+    # test/bench/ros_*.cpp talk to a roscore: catkin builds only.
+    list(FILTER RCBC_BENCHES EXCLUDE REGEX "/ros_[^/]*\\.cpp$")
+  endif()
   foreach(src ${RCBC_BENCHES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
