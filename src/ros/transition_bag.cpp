@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "rcbc/ros/demonstration_bag_file.h"
+
 namespace rcbc_ros {
 
 namespace {
@@ -26,20 +28,8 @@ rcbc::data::DemonstrationDataset readTransitionBag(const std::string& path, cons
   BagReadReport local;
   BagReadReport& r = report ? *report : local;
   r = BagReadReport{};
-  if (!std::filesystem::exists(path)) {
-    throw std::runtime_error("demonstration bag " + path + ": no such file");
-  }
   rosbag::Bag bag;
-  try {
-    bag.open(path, rosbag::bagmode::Read);
-  } catch (const rosbag::BagUnindexedException&) {
-    throw std::runtime_error("demonstration bag " + path +
-                             ": the bag is not indexed (a recorder was killed?); run `rosbag reindex " +
-                             path + "` and try again");
-  } catch (const rosbag::BagException& e) {
-    throw std::runtime_error("demonstration bag " + path + ": cannot be read (" + e.what() +
-                             "); if it was cut short, try `rosbag reindex " + path + "`");
-  }
+  openDemonstrationBag(bag, path);
   rcbc::data::DemonstrationDataset dataset;
   try {
     rosbag::View view(bag, rosbag::TopicQuery(topic));
@@ -75,8 +65,7 @@ rcbc::data::DemonstrationDataset readTransitionBag(const std::string& path, cons
       ++r.kept;
     }
   } catch (const rosbag::BagException& e) {
-    throw std::runtime_error("demonstration bag " + path + ": corrupt (" + e.what() +
-                             "); try `rosbag reindex " + path + "` or record it again");
+    throw std::runtime_error(corruptDemonstrationBagMessage(path, e.what()));
   }
   if (dataset.empty()) {
     throw std::runtime_error("demonstration bag " + path + ": no usable Transition on '" + topic + "' (" +

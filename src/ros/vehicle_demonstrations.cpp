@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rcbc/envs/torcs_env.h"
+#include "rcbc/ros/demonstration_bag_file.h"
 #include "rcbc/ros/vehicle_conversions.h"
 
 namespace rcbc_ros {
@@ -91,20 +92,8 @@ rcbc::data::DemonstrationDataset readVehicleBag(const std::string& path, const V
   r = VehicleBagReport{};
   if (!(options.tolerance >= 0.0) || !std::isfinite(options.tolerance))
     throw std::invalid_argument("vehicle demonstration pairing: tolerance must be finite and >= 0");
-  if (!std::filesystem::exists(path))
-    throw std::runtime_error("demonstration bag " + path + ": no such file");
-
   rosbag::Bag bag;
-  try {
-    bag.open(path, rosbag::bagmode::Read);
-  } catch (const rosbag::BagUnindexedException&) {
-    throw std::runtime_error("demonstration bag " + path +
-                             ": the bag is not indexed (a recorder was killed?); run `rosbag reindex " +
-                             path + "` and try again");
-  } catch (const rosbag::BagException& e) {
-    throw std::runtime_error("demonstration bag " + path + ": cannot be read (" + e.what() +
-                             "); if it was cut short, try `rosbag reindex " + path + "`");
-  }
+  openDemonstrationBag(bag, path);
 
   std::vector<TimedState> states;
   std::vector<TimedCommand> commands;
@@ -129,8 +118,7 @@ rcbc::data::DemonstrationDataset readVehicleBag(const std::string& path, const V
       }
     }
   } catch (const rosbag::BagException& e) {
-    throw std::runtime_error("demonstration bag " + path + ": corrupt (" + e.what() +
-                             "); try `rosbag reindex " + path + "` or record it again");
+    throw std::runtime_error(corruptDemonstrationBagMessage(path, e.what()));
   }
   r.states = static_cast<int>(states.size());
   r.commands = static_cast<int>(commands.size());
