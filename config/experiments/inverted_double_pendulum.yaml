@@ -13,9 +13,9 @@ demonstrations:
   # noisy: the paper's 50 random pairs with negated actions (seeded, made at load time).
   variants: [{name: clean, negate: 0}, {name: noisy, negate: 50}]
 seeds: [1, 2, 3, 4, 5]
-# 80 x 2048 = 164k env steps per run: what fits the session on this shared machine
+# 160 x 2048 = 328k env steps per run: what fits the session on this shared machine
 # (PPO typically needs ~1M steps for 9000 here; the baselines' end points are reported as is).
-iterations: 80
+iterations: 160
 evaluation: {every: 4, episodes: 2, max_steps: 1000}
 common:
   policy: {hidden_sizes: [64, 64], activation: tanh}
