@@ -391,6 +391,7 @@ int main(int argc, char** argv) {
     bool quiet = false;
     for (int i = 2; i < argc; ++i) {
       const std::string a = argv[i];
+      if (a.find(":=") != std::string::npos) continue;  // roslaunch's __name:=/__log:= remappings
       auto value = [&]() -> std::string {
         if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
         return argv[++i];
