@@ -25,6 +25,7 @@
 #include "rcbc/rl/trainer.h"
 #include "rcbc/rl/trainer_options.h"
 #include "rcbc/ros/transition_bag.h"
+#include "rcbc/tools/yaml_options.h"
 
 namespace fs = std::filesystem;
 
@@ -67,19 +68,6 @@ struct Experiment {
   int eval_episodes = 1;
   int eval_max_steps = 0;
 };
-
-// YAML maps flatten into dotted option keys: {ppo: {gamma: 0.9}} -> "ppo.gamma" = "0.9".
-void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, std::string>& out) {
-  if (node.IsMap()) {
-    for (const auto& kv : node) flatten(kv.second, prefix + kv.first.as<std::string>() + ".", out);
-  } else if (node.IsSequence()) {
-    std::string joined;
-    for (const auto& item : node) joined += (joined.empty() ? "" : ",") + item.as<std::string>();
-    out[prefix.substr(0, prefix.size() - 1)] = joined;
-  } else {
-    out[prefix.substr(0, prefix.size() - 1)] = node.as<std::string>();
-  }
-}
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> items;
@@ -130,7 +118,7 @@ Experiment loadExperiment(const std::string& path) {
     if (e["max_steps"]) x.eval_max_steps = e["max_steps"].as<int>();
   }
   std::map<std::string, std::string> common;
-  if (root["common"]) flatten(root["common"], "", common);
+  if (root["common"]) rcbc::tools::flattenYaml(root["common"], "", common);
   for (const auto& m : need("methods")) {
     Method method;
     method.name = m["name"].as<std::string>();
@@ -149,7 +137,7 @@ Experiment loadExperiment(const std::string& path) {
         continue;
       }
       std::map<std::string, std::string> own;
-      flatten(kv.second, key + ".", own);
+      rcbc::tools::flattenYaml(kv.second, key + ".", own);
       for (auto& [k, v] : own) method.options[k] = v;
     }
     // Validate now: a typo fails before hours of training, naming the method.

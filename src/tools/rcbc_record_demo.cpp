@@ -36,23 +36,11 @@
 #include "rcbc/rl/trainer.h"
 #include "rcbc/rl/trainer_options.h"
 #include "rcbc/ros/transition_bag.h"
+#include "rcbc/tools/yaml_options.h"
 
 namespace fs = std::filesystem;
 
 namespace {
-
-// Same flattening as rcbc_experiment: {ppo: {gamma: 0.9}} -> "ppo.gamma" = "0.9".
-void flatten(const YAML::Node& node, const std::string& prefix, std::map<std::string, std::string>& out) {
-  if (node.IsMap()) {
-    for (const auto& kv : node) flatten(kv.second, prefix + kv.first.as<std::string>() + ".", out);
-  } else if (node.IsSequence()) {
-    std::string joined;
-    for (const auto& item : node) joined += (joined.empty() ? "" : ",") + item.as<std::string>();
-    out[prefix.substr(0, prefix.size() - 1)] = joined;
-  } else {
-    out[prefix.substr(0, prefix.size() - 1)] = node.as<std::string>();
-  }
-}
 
 struct DemoSpec {
   std::string env_name;
@@ -88,7 +76,7 @@ DemoSpec loadSpec(const std::string& path) {
   }
   s.iterations = need(root, "iterations").as<int>();
   if (root["seeds"] && root["seeds"].size() > 0) s.seed = root["seeds"][0].as<std::uint64_t>();
-  if (root["common"]) flatten(root["common"], "", s.options);
+  if (root["common"]) rcbc::tools::flattenYaml(root["common"], "", s.options);
   const YAML::Node methods = need(root, "methods");
   if (!methods.IsSequence() || methods.size() != 1) {
     throw std::runtime_error("demo file " + path +
@@ -104,7 +92,7 @@ DemoSpec loadSpec(const std::string& path) {
       continue;
     }
     std::map<std::string, std::string> own;
-    flatten(kv.second, key + ".", own);
+    rcbc::tools::flattenYaml(kv.second, key + ".", own);
     for (auto& [k, v] : own) s.options[k] = v;
   }
   const YAML::Node demo = need(root, "demo");
