@@ -286,6 +286,7 @@ void TrainerNode::loadDemonstrations() {
   const int obs_size = env_->observationSpace().size;
   const int act_size = env_->actionSpace().vectorSize();
   int used = 0;
+  std::vector<std::string> errors;  // also on ~demonstration_errors: /rosout is not latched
   for (const auto& path : paths) {
     try {
       if (path.find_first_of("*?[") != std::string::npos && !fs::exists(path))
@@ -322,13 +323,20 @@ void TrainerNode::loadDemonstrations() {
       }
       ++used;
     } catch (const std::exception& e) {
-      ROS_ERROR("trainer: %s; continuing with the other bags", e.what());
+      errors.push_back(std::string(e.what()) + "; continuing with the other bags");
+      ROS_ERROR("trainer: %s", errors.back().c_str());
     }
   }
-  if (!paths.empty())
-    ROS_INFO("trainer: %d demonstration pairs in %d episode(s) from %d of %zu bag(s)",
-             has_demonstrations_ ? demonstrations_.size() : 0,
-             has_demonstrations_ ? demonstrations_.numEpisodes() : 0, used, paths.size());
+  std::string summary;
+  if (!paths.empty()) {
+    summary = std::to_string(has_demonstrations_ ? demonstrations_.size() : 0) + " demonstration pairs in " +
+              std::to_string(has_demonstrations_ ? demonstrations_.numEpisodes() : 0) + " episode(s) from " +
+              std::to_string(used) + " of " + std::to_string(paths.size()) + " bag(s)";
+    ROS_INFO("trainer: %s", summary.c_str());
+  }
+  // The same report where a tool or test can read it at any time.
+  private_nh_.setParam("demonstration_errors", errors);
+  private_nh_.setParam("demonstration_summary", summary);
 }
 
 bool TrainerNode::setAlphaCallback(rcbc::SetAlpha::Request& req, rcbc::SetAlpha::Response& res) {
