@@ -31,7 +31,7 @@ bool endsWith(const std::string& s, const std::string& tail) {
 TEST(TrainerCheckpoint, WrittenEveryNIterationsAndAtTheEndAndAnnounced) {
   ros::NodeHandle nh;
   ros::Subscriber sub = nh.subscribe("/trainer/checkpoint", 100, onCheckpoint);
-  // trainer_node starts 3 s after this test (see the .test), so every announcement is seen.
+  // trainer_node starts 6 s after this test (see the .test), so every announcement is seen.
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(45);
   while (!endsWith(last(), "ckpt_test_iter000005.ckpt") && ros::WallTime::now() < end)
     ros::WallDuration(0.01).sleep();
