@@ -21,15 +21,6 @@ using rcbc::test::CorridorEnv;
 
 namespace {
 
-rcbc::data::DemonstrationDataset leftDemos() {
-  rcbc::data::DemonstrationDataset d(CorridorEnv::kCells, 1);
-  for (int e = 0; e < 5; ++e) {
-    d.add(CorridorEnv::oneHot(2), Eigen::VectorXd::Constant(1, 0.0), 0.0, false);
-    d.add(CorridorEnv::oneHot(1), Eigen::VectorXd::Constant(1, 0.0), 0.5, true);
-  }
-  return d;
-}
-
 TrainerConfig rcbcConfig(double alpha, MultiplierKind kind, std::uint64_t seed) {
   TrainerConfig cfg;
   cfg.algorithm = Algorithm::Rcbc;
@@ -51,7 +42,7 @@ int greedyEnd(Trainer& t, rcbc::envs::Env& env) { return t.evaluate(env, 1, 7).p
 TEST(RcbcCorridorTest, GlobalLambdaClonesDemonstrationsWhenTheyMeetTheBound) {
   // Seen: lambda 0 from iteration ~8 on, C about +0.1, greedy path 2 1 0 on every seed.
   CorridorEnv env;
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   Trainer t(env, rcbcConfig(0.4, MultiplierKind::Global, 1), &demos);
   rcbc::rl::IterationStats s;
   for (int i = 0; i < 20; ++i) s = t.iterate();
@@ -65,7 +56,7 @@ TEST(RcbcCorridorTest, GlobalLambdaClonesDemonstrationsWhenTheyMeetTheBound) {
 TEST(RcbcCorridorTest, GlobalLambdaRisesAndPolicyMeetsTheBoundWhenDemonstrationsDoNot) {
   // Seen: lambda 1.1-1.2 after 5 iterations, mean return 0.79-0.89 after 30, greedy path 2 3 4.
   CorridorEnv env;
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   Trainer t(env, rcbcConfig(0.8, MultiplierKind::Global, 2), &demos);
   double max_lambda = 0.0;
   rcbc::rl::IterationStats s;
@@ -79,7 +70,7 @@ TEST(RcbcCorridorTest, GlobalLambdaRisesAndPolicyMeetsTheBoundWhenDemonstrations
 }
 
 TEST(RcbcCorridorTest, TabularLambdaFollowsPerStateConstraint) {
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   {
     CorridorEnv env;
     Trainer t(env, rcbcConfig(0.4, MultiplierKind::Tabular, 3), &demos);
@@ -105,7 +96,7 @@ TEST(RcbcCorridorTest, TabularLambdaFollowsPerStateConstraint) {
 
 TEST(RcbcCorridorTest, NetworkLambdaFallsWhereTheBoundHolds) {
   CorridorEnv env;
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Network, 4);
   cfg.rcbc.multiplier_learning_rate = 0.05;
   Trainer t(env, cfg, &demos);
@@ -118,7 +109,7 @@ TEST(RcbcCorridorTest, NetworkLambdaFallsWhereTheBoundHolds) {
 
 TEST(RcbcCorridorTest, AlphaChangeTakesEffectBetweenIterations) {
   CorridorEnv env;
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   Trainer t(env, rcbcConfig(0.4, MultiplierKind::Global, 5), &demos);
   for (int i = 0; i < 15; ++i) t.iterate();
   EXPECT_EQ(greedyEnd(t, env), 0);
@@ -145,7 +136,7 @@ TEST(RcbcCorridorTest, ModelCorrectionFromCheckpoint) {
   const std::string path = ::testing::TempDir() + "rcbc_correction_source.ckpt";
   ppo.save(path);
 
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Global, 6);
   cfg.rcbc.correction_checkpoint = path;
   CorridorEnv env2;
@@ -169,7 +160,7 @@ TEST(RcbcCorridorTest, AlphaConditionedPolicyCoversSeveralThresholds) {
   // Seen over seeds 1-5 after 30 iterations: lambda(0.4) = 0, lambda(0.8) = 2.0-3.3, greedy
   // path left at alpha 0.4 and right at alpha 0.8 on every seed.
   CorridorEnv env;
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Global, 1);
   cfg.policy.alpha_conditioned = true;
   cfg.rcbc.alpha_samples = {0.4, 0.8};

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "rcbc/data/demonstration_dataset.h"
 #include "rcbc/envs/env.h"
 #include "rcbc/nn/distributions.h"
 
@@ -93,5 +94,15 @@ class CorridorEnv : public envs::Env {
   int cell_ = 2;
   int t_ = 0;
 };
+
+// Five two-step demonstrations in the corridor that go left (towards the small reward).
+inline data::DemonstrationDataset corridorLeftDemonstrations() {
+  data::DemonstrationDataset d(CorridorEnv::kCells, 1);
+  for (int e = 0; e < 5; ++e) {
+    d.add(CorridorEnv::oneHot(2), Eigen::VectorXd::Constant(1, 0.0), 0.0, false);
+    d.add(CorridorEnv::oneHot(1), Eigen::VectorXd::Constant(1, 0.0), 0.5, true);
+  }
+  return d;
+}
 
 }  // namespace rcbc::test

@@ -20,15 +20,6 @@ using rcbc::test::TargetReachEnv;
 
 namespace {
 
-rcbc::data::DemonstrationDataset leftDemos() {
-  rcbc::data::DemonstrationDataset d(CorridorEnv::kCells, 1);
-  for (int e = 0; e < 5; ++e) {
-    d.add(CorridorEnv::oneHot(2), Eigen::VectorXd::Constant(1, 0.0), 0.0, false);
-    d.add(CorridorEnv::oneHot(1), Eigen::VectorXd::Constant(1, 0.0), 0.5, true);
-  }
-  return d;
-}
-
 // Moves towards the target at full speed then holds (what a good TargetReach policy does).
 rcbc::data::DemonstrationDataset reachDemos() {
   rcbc::data::DemonstrationDataset d(1, 1);
@@ -59,7 +50,7 @@ std::vector<int> greedyPath(Trainer& t, rcbc::envs::Env& env) { return t.evaluat
 }  // namespace
 
 TEST(TrainerTest, SameSeedGivesBitIdenticalRuns) {
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   const auto reach = reachDemos();
   struct Case {
     Algorithm algorithm;
@@ -180,7 +171,7 @@ TEST(TrainerTest, GailDiscriminatorSeparatesPolicyFromDemonstrations) {
 
 TEST(TrainerTest, Constrain2MultiplierRisesAndPolicyClones) {
   CorridorEnv env;
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   TrainerConfig cfg = corridorConfig(Algorithm::Constrain2, 3);
   cfg.constrain2.multiplier.initial = 0.5;
   cfg.constrain2.multiplier.learning_rate = 1.0;
@@ -194,7 +185,7 @@ TEST(TrainerTest, Constrain2MultiplierRisesAndPolicyClones) {
 
 TEST(TrainerTest, CheckpointRestoresLearnerState) {
   CorridorEnv env;
-  const auto demos = leftDemos();
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
   TrainerConfig cfg = corridorConfig(Algorithm::Rcbc, 8);
   cfg.rcbc.multiplier = rcbc::rl::MultiplierKind::Tabular;
   Trainer a(env, cfg, &demos);
