@@ -1,7 +1,7 @@
 // Throughput on ONE core (the process pins itself to the CPU it starts on): raw
 // InvertedPendulum physics (env steps with uniform random actions, resets included) and
 // end-to-end RCBC training (collection + updates) with the settings of
-// config/experiments/inverted_pendulum.yaml (kExperimentOptions below; keep them in sync),
+// config/experiments/inverted_pendulum.yaml (rcbc::test::invertedPendulumExperimentConfig),
 // from the shipped demonstration (test/data/inverted_pendulum_demo.txt, exported from
 // bags/inverted_pendulum_demo.bag). Prints both rates per CPU second (what one dedicated core
 // does; the machine is shared) and per wall second, their ratio and the load average.
@@ -26,23 +26,6 @@
 #include "rcbc/rl/trainer_options.h"
 
 namespace {
-
-// common + the rcbc method of config/experiments/inverted_pendulum.yaml.
-const std::vector<std::pair<std::string, std::string>> kExperimentOptions = {
-    {"algorithm", "rcbc"},
-    {"policy.hidden_sizes", "64,64"},
-    {"policy.activation", "tanh"},
-    {"ppo.steps_per_iteration", "2048"},
-    {"ppo.minibatch_size", "256"},
-    {"ppo.epochs", "4"},
-    {"ppo.learning_rate", "0.001"},
-    {"ppo.normalize_rewards", "true"},
-    {"rcbc.alpha", "0.5"},
-    {"rcbc.r_max", "1000"},
-    {"rcbc.bc_minibatch_size", "64"},
-    {"rcbc.lagrange.initial", "0"},
-    {"rcbc.lagrange.learning_rate", "0.2"},
-};
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -100,8 +83,7 @@ int main(int argc, char** argv) {
       physics_rate, physics_steps / physics_wall, physics_steps, resets);
 
   // End-to-end RCBC training.
-  rcbc::rl::TrainerConfig config;
-  for (const auto& [k, v] : kExperimentOptions) rcbc::rl::setTrainerOption(config, k, v);
+  rcbc::rl::TrainerConfig config = rcbc::test::invertedPendulumExperimentConfig("rcbc", 1);
   for (int i = 3; i < argc; ++i) {
     const std::string kv = argv[i];
     const auto eq = kv.find('=');

@@ -18,24 +18,7 @@ namespace {
 const char* kDemo = RCBC_SOURCE_DIR "/test/data/inverted_pendulum_demo.txt";
 
 rcbc::rl::TrainerConfig experimentConfig(const char* algorithm, std::uint64_t seed) {
-  rcbc::rl::TrainerConfig c;
-  for (const auto& [k, v] :
-       std::vector<std::pair<std::string, std::string>>{{"algorithm", algorithm},
-                                                        {"policy.hidden_sizes", "64,64"},
-                                                        {"ppo.steps_per_iteration", "2048"},
-                                                        {"ppo.minibatch_size", "256"},
-                                                        {"ppo.epochs", "4"},
-                                                        {"ppo.learning_rate", "0.001"},
-                                                        {"ppo.normalize_rewards", "true"},
-                                                        {"rcbc.alpha", "0.5"},
-                                                        {"rcbc.r_max", "1000"},
-                                                        {"rcbc.bc_minibatch_size", "64"},
-                                                        {"rcbc.lagrange.initial", "0"},
-                                                        {"rcbc.lagrange.learning_rate", "0.2"}}) {
-    rcbc::rl::setTrainerOption(c, k, v);
-  }
-  c.seed = seed;
-  return c;
+  return rcbc::test::invertedPendulumExperimentConfig(algorithm, seed);
 }
 
 // Mean distance to the target over deterministic episodes of the current policy.
