@@ -67,6 +67,9 @@ struct Experiment {
   int eval_every = 0;  // > 0: deterministic evaluation every N iterations (CSV columns eval_*)
   int eval_episodes = 1;
   int eval_max_steps = 0;
+  // Frontier (issue 6): after training, an alpha-conditioned policy is evaluated at each of
+  // these alphas, a fixed-alpha RCBC policy at its own; one row each in frontier.csv.
+  std::vector<double> eval_alphas;
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -116,6 +119,15 @@ Experiment loadExperiment(const std::string& path) {
     if (e["every"]) x.eval_every = e["every"].as<int>();
     if (e["episodes"]) x.eval_episodes = e["episodes"].as<int>();
     if (e["max_steps"]) x.eval_max_steps = e["max_steps"].as<int>();
+    if (e["alphas"]) {
+      for (const auto& a : e["alphas"]) {
+        const double v = a.as<double>();
+        if (!std::isfinite(v) || v < 0)
+          throw std::runtime_error("experiment file " + path + ": evaluation.alphas holds " +
+                                   a.as<std::string>() + "; each alpha must be finite and >= 0");
+        x.eval_alphas.push_back(v);
+      }
+    }
   }
   std::map<std::string, std::string> common;
   if (root["common"]) rcbc::tools::flattenYaml(root["common"], "", common);
@@ -218,6 +230,7 @@ class ExperimentRunner {
               << std::endl;
     summary_.open(out_ / "summary.csv");
     summary_ << "method,variant,seed,iterations,env_steps,seconds,final_train_return,eval_return,eval_length";
+    if (!x_.eval_alphas.empty()) frontier_.open(out_ / "frontier.csv");
     start_ = std::chrono::steady_clock::now();
     runAll(first, jobs);
     runAll(second, jobs);
@@ -314,8 +327,25 @@ class ExperimentRunner {
                  {{"experiment", x_.name}, {"method", run.method->name}, {"variant", run.variant->name}});
     const auto final_eval =
         trainer.evaluate(*eval_env, x_.eval_episodes, rcbc::deriveSeed(run.seed, 999), x_.eval_max_steps);
+    const auto frontier = evaluateFrontier(trainer, config, *eval_env, run.seed);
 
     std::lock_guard<std::mutex> lock(mutex_);
+    if (frontier_.is_open()) {
+      if (!frontier_header_done_) {
+        frontier_ << "method,variant,seed,alpha,threshold,eval_return";
+        for (const auto& m : metric_names) frontier_ << ",eval_" << m;
+        frontier_ << ",path\n";
+        frontier_header_done_ = true;
+      }
+      for (const auto& [alpha, e] : frontier) {
+        frontier_ << run.method->name << "," << run.variant->name << "," << run.seed << "," << num(alpha)
+                  << "," << num(alpha * config.rcbc.r_max) << "," << num(e.meanReturn());
+        writeMetricMeans(frontier_, e, metric_names.size());
+        writePath(frontier_, e, *eval_env);
+        frontier_ << "\n";
+      }
+      frontier_ << std::flush;
+    }
     if (!header_done_) {
       for (const auto& m : metric_names) summary_ << ",eval_" << m;
       summary_ << ",path\n";
@@ -325,18 +355,8 @@ class ExperimentRunner {
              << "," << stats.env_steps << "," << num(elapsed()) << "," << num(stats.mean_episode_return)
              << "," << num(final_eval.meanReturn()) << ","
              << (final_eval.lengths.empty() ? 0 : final_eval.lengths.front());
-    for (std::size_t m = 0; m < metric_names.size(); ++m) {
-      double sum = 0;
-      for (const auto& ep : final_eval.metric_means) sum += ep[m];
-      summary_ << "," << num(final_eval.metric_means.empty() ? NAN : sum / final_eval.metric_means.size());
-    }
-    summary_ << ",";
-    // Paths only for discrete envs (a continuous env's path is all -1 and marks no cell).
-    if (!final_eval.paths.empty() && eval_env->numDiscreteStates() > 0) {
-      for (std::size_t i = 0; i < final_eval.paths.front().size(); ++i) {
-        summary_ << (i ? " " : "") << final_eval.paths.front()[i];
-      }
-    }
+    writeMetricMeans(summary_, final_eval, metric_names.size());
+    writePath(summary_, final_eval, *eval_env);
     summary_ << "\n" << std::flush;
     ++done_;
     if (!quiet_) {
@@ -347,6 +367,44 @@ class ExperimentRunner {
     }
   }
 
+  // (alpha, evaluation) pairs of the frontier: every evaluation.alphas entry for an
+  // alpha-conditioned policy, the own alpha for a fixed-alpha RCBC run, nothing otherwise.
+  std::vector<std::pair<double, rcbc::rl::EvaluationResult>> evaluateFrontier(
+      rcbc::rl::Trainer& trainer, const rcbc::rl::TrainerConfig& config, rcbc::envs::Env& env,
+      std::uint64_t seed) {
+    std::vector<std::pair<double, rcbc::rl::EvaluationResult>> out;
+    if (x_.eval_alphas.empty() || config.algorithm != rcbc::rl::Algorithm::Rcbc) return out;
+    // The same evaluation seed at every alpha: the frontier compares policies, not resets.
+    const std::uint64_t eval_seed = rcbc::deriveSeed(seed, 998);
+    if (!trainer.policy().config().alpha_conditioned) {
+      out.emplace_back(trainer.alpha(),
+                       trainer.evaluate(env, x_.eval_episodes, eval_seed, x_.eval_max_steps));
+      return out;
+    }
+    const double trained_alpha = trainer.alpha();
+    for (double a : x_.eval_alphas) {
+      trainer.setAlpha(a);
+      out.emplace_back(a, trainer.evaluate(env, x_.eval_episodes, eval_seed, x_.eval_max_steps));
+    }
+    trainer.setAlpha(trained_alpha);
+    return out;
+  }
+
+  static void writeMetricMeans(std::ostream& out, const rcbc::rl::EvaluationResult& e, std::size_t metrics) {
+    for (std::size_t m = 0; m < metrics; ++m) {
+      double sum = 0;
+      for (const auto& ep : e.metric_means) sum += ep[m];
+      out << "," << num(e.metric_means.empty() ? NAN : sum / e.metric_means.size());
+    }
+  }
+
+  // Paths only for discrete envs (a continuous env's path is all -1 and marks no cell).
+  static void writePath(std::ostream& out, const rcbc::rl::EvaluationResult& e, const rcbc::envs::Env& env) {
+    out << ",";
+    if (e.paths.empty() || env.numDiscreteStates() <= 0) return;
+    for (std::size_t i = 0; i < e.paths.front().size(); ++i) out << (i ? " " : "") << e.paths.front()[i];
+  }
+
   Experiment x_;
   std::string base_dir_;
   fs::path out_;
@@ -355,6 +413,8 @@ class ExperimentRunner {
   std::map<std::string, rcbc::data::DemonstrationDataset> demos_;
   std::ofstream summary_;
   bool header_done_ = false;
+  std::ofstream frontier_;
+  bool frontier_header_done_ = false;
   std::mutex mutex_;
   int total_ = 0, done_ = 0, failed_ = 0;
   std::chrono::steady_clock::time_point start_;

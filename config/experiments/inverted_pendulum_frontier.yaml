@@ -1,0 +1,29 @@
+# Issue 6 on InvertedPendulum: ONE alpha-conditioned RCBC policy against five fixed-alpha ones,
+# alpha in {0.2, 0.4, 0.6, 0.8, 1.0} (R_hat = alpha * 1000), clean demonstration.
+#   rosrun rcbc rcbc_experiment config/experiments/inverted_pendulum_frontier.yaml
+#   scripts/plot_results --frontier results/inverted_pendulum_frontier
+# Everything else as in inverted_pendulum.yaml (the section 4.2 settings). frontier.csv holds,
+# per run and alpha, the deterministic evaluation at that alpha (return, distance to target).
+name: inverted_pendulum_frontier
+env: {name: inverted_pendulum, target: 0.5}
+demonstrations:
+  bag: bags/inverted_pendulum_demo.bag
+  variants: [{name: clean, negate: 0}]
+seeds: [1, 2, 3, 4, 5]
+iterations: 40
+evaluation: {episodes: 2, max_steps: 1000, alphas: [0.2, 0.4, 0.6, 0.8, 1.0]}
+common:
+  policy: {hidden_sizes: [64, 64], activation: tanh}
+  ppo: {steps_per_iteration: 2048, minibatch_size: 256, epochs: 4, learning_rate: 0.001,
+        normalize_rewards: true}
+  rcbc: {r_max: 1000, alpha: 0.5, bc_minibatch_size: 64, lagrange: {initial: 0, learning_rate: 0.2}}
+methods:
+  # alpha is drawn per episode from alpha_samples; the policy and critic see it as an input and
+  # each alpha has its own multiplier (lambda_k) and threshold alpha_k * R_max.
+  - {name: rcbc_conditioned, algorithm: rcbc, policy: {alpha_conditioned: true},
+     rcbc: {alpha_samples: [0.2, 0.4, 0.6, 0.8, 1.0]}}
+  - {name: rcbc_a0.2, algorithm: rcbc, rcbc: {alpha: 0.2}}
+  - {name: rcbc_a0.4, algorithm: rcbc, rcbc: {alpha: 0.4}}
+  - {name: rcbc_a0.6, algorithm: rcbc, rcbc: {alpha: 0.6}}
+  - {name: rcbc_a0.8, algorithm: rcbc, rcbc: {alpha: 0.8}}
+  - {name: rcbc_a1.0, algorithm: rcbc, rcbc: {alpha: 1.0}}
