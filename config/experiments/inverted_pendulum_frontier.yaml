@@ -20,7 +20,8 @@ common:
 methods:
   # alpha is drawn per episode from alpha_samples; the policy and critic see it as an input and
   # each alpha has its own multiplier (lambda_k) and threshold alpha_k * R_max.
-  - {name: rcbc_conditioned, algorithm: rcbc, policy: {alpha_conditioned: true},
+  # Its own budget: 5 alphas share its episodes; still 2.5x cheaper than the five fixed runs.
+  - {name: rcbc_conditioned, algorithm: rcbc, iterations: 80, policy: {alpha_conditioned: true},
      rcbc: {alpha_samples: [0.2, 0.4, 0.6, 0.8, 1.0]}}
   - {name: rcbc_a0.2, algorithm: rcbc, rcbc: {alpha: 0.2}}
   - {name: rcbc_a0.4, algorithm: rcbc, rcbc: {alpha: 0.4}}

@@ -45,6 +45,7 @@ struct Method {
   double shaping_weight = 1.0;
   double shaping_scale = 1.0;
   bool uses_demonstrations = false;
+  int iterations = 0;  // > 0: this method's own budget (e.g. the alpha-conditioned policy's)
 };
 
 struct Run {
@@ -138,6 +139,10 @@ Experiment loadExperiment(const std::string& path) {
     for (const auto& kv : m) {
       const std::string key = kv.first.as<std::string>();
       if (key == "name") continue;
+      if (key == "iterations") {
+        method.iterations = kv.second.as<int>();
+        continue;
+      }
       if (key == "pretrained") {
         method.pretrained = kv.second.as<std::string>();
         continue;
@@ -297,7 +302,8 @@ class ExperimentRunner {
     }
     csv << "\n";
     rcbc::rl::IterationStats stats;
-    for (int it = 1; it <= x_.iterations; ++it) {
+    const int iterations = run.method->iterations > 0 ? run.method->iterations : x_.iterations;
+    for (int it = 1; it <= iterations; ++it) {
       stats = trainer.iterate();
       csv << stats.iteration << "," << stats.env_steps << "," << stats.episodes << ","
           << num(stats.mean_episode_return) << "," << num(stats.mean_episode_length) << ","
@@ -307,7 +313,7 @@ class ExperimentRunner {
           << stats.divergences << "," << num(stats.steps_per_second);
       for (double v : stats.metric_means) csv << "," << num(v);
       if (x_.eval_every > 0) {
-        if (it % x_.eval_every == 0 || it == x_.iterations) {
+        if (it % x_.eval_every == 0 || it == iterations) {
           const auto e = trainer.evaluate(*eval_env, x_.eval_episodes, rcbc::deriveSeed(run.seed, 1000 + it),
                                           x_.eval_max_steps);
           csv << "," << num(e.meanReturn());
@@ -450,6 +456,7 @@ int main(int argc, char** argv) {
         jobs = std::stoi(value());
       } else if (a == "--iterations") {
         x.iterations = std::stoi(value());
+        for (auto& m : x.methods) m.iterations = 0;  // one budget for a quick run
       } else if (a == "--quiet") {
         quiet = true;
       } else if (a == "--seeds") {
