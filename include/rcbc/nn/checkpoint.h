@@ -9,8 +9,9 @@
 //             tensor entries    (u32 name length, name bytes, u64 rows, u64 cols, rows*cols f64)
 // The body size is checked against the file size before the body is read, and every length
 // and shape against the bytes left before anything is allocated, so a corrupt file cannot
-// request a huge allocation. save() writes "<file>.tmp" and renames it over <file> (atomic on
-// POSIX), so a crash never leaves a half-written checkpoint under the real name.
+// request a huge allocation. save() writes "<file>.tmp", fsyncs it and renames it over <file>
+// (atomic on POSIX), so a crash or a full disk never leaves a half-written checkpoint under the
+// real name.
 // Every problem is a std::runtime_error whose message names the file and the problem.
 #include <Eigen/Core>
 #include <cstdint>
@@ -64,8 +65,15 @@ class Checkpoint {
   // The file this checkpoint was loaded from (empty if built in memory).
   const std::string& path() const { return path_; }
 
+  // Throws std::runtime_error naming <path>; the previous file under <path> is kept intact
+  // when writing fails (e.g. a full disk), and no "<path>.tmp" is left behind.
   void save(const std::string& path) const;
   static Checkpoint load(const std::string& path);
+  // The bytes of a checkpoint file, checked as load() checks a file; `path` only names it in
+  // errors and in path(). (load() = read the file + parse(); the fuzz target calls it directly.)
+  static Checkpoint parse(const std::string& bytes, const std::string& path);
+  // The file image save() writes.
+  std::string serialize() const;
 
  private:
   std::string where() const;  // " in checkpoint '<path>'" or ""

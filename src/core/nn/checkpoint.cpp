@@ -1,6 +1,11 @@
 #include "rcbc/nn/checkpoint.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <array>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -86,6 +91,58 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
+// Writes the bytes to "<path>.tmp", flushes it to the disk and renames it over <path>.
+// On any failure the temporary file is removed and <path> is left as it was (the previous
+// checkpoint stays loadable); the error names both files and the system's reason (e.g.
+// "No space left on device", "File too large").
+void writeFileAtomically(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp";
+  auto fail = [&](const std::string& what, int err) {
+    std::string msg = "checkpoint '" + path + "': " + what + " '" + tmp + "' failed: " + std::strerror(err);
+    if (err == ENOSPC || err == EFBIG || err == EDQUOT) msg += " (disk full or file size limit)";
+    struct stat st {};
+    msg += ::stat(path.c_str(), &st) == 0 ? "; the previous checkpoint '" + path + "' is unchanged"
+                                          : "; nothing was written under '" + path + "'";
+    throw std::runtime_error(msg);
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("opening", errno);
+  auto writeAll = [&](const std::string& data) {
+    std::size_t done = 0;
+    while (done < data.size()) {
+      const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const int err = n < 0 ? errno : ENOSPC;  // a write of 0 bytes: no room left
+        ::close(fd);
+        ::unlink(tmp.c_str());
+        fail("writing", err);
+      }
+      done += static_cast<std::size_t>(n);
+    }
+  };
+  writeAll(bytes);
+  // The data must be on the disk before the rename makes it the checkpoint: otherwise a power
+  // loss right after the rename can leave an empty file under the real name.
+  if (::fsync(fd) != 0) {
+    const int err = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    fail("flushing", err);
+  }
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail("closing", err);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("checkpoint '" + path + "': cannot rename '" + tmp +
+                             "' to it: " + std::strerror(err));
+  }
+}
+
 }  // namespace
 
 std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc) {
@@ -148,7 +205,7 @@ const Tensor& Checkpoint::tensor(const std::string& name, std::int64_t rows, std
 
 double Checkpoint::scalar(const std::string& name) const { return tensor(name, 1, 1).data[0]; }
 
-void Checkpoint::save(const std::string& path) const {
+std::string Checkpoint::serialize() const {
   std::string body;
   for (const auto& [key, value] : metadata_) {
     putString(body, key);
@@ -166,38 +223,33 @@ void Checkpoint::save(const std::string& path) const {
   putU32(header, static_cast<std::uint32_t>(tensors_.size()));
   putU64(header, body.size());
   putU32(header, crc32(body.data(), body.size()));
-
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("checkpoint '" + path + "': cannot open '" + tmp + "' for writing");
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    out.write(body.data(), static_cast<std::streamsize>(body.size()));
-    out.flush();
-    if (!out)
-      throw std::runtime_error("checkpoint '" + path + "': write to '" + tmp + "' failed (disk full?)");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("checkpoint '" + path + "': cannot rename '" + tmp + "' to it");
-  }
+  return header + body;
 }
+
+void Checkpoint::save(const std::string& path) const { writeFileAtomically(path, serialize()); }
 
 Checkpoint Checkpoint::load(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw std::runtime_error("checkpoint '" + path + "': cannot open for reading");
   const std::streamoff file_size = in.tellg();
+  if (file_size < 0) throw std::runtime_error("checkpoint '" + path + "': cannot determine its size");
   in.seekg(0);
+  std::string bytes(static_cast<std::size_t>(file_size), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(file_size));
+  if (!in) throw std::runtime_error("checkpoint '" + path + "': read error");
+  return parse(bytes, path);
+}
+
+Checkpoint Checkpoint::parse(const std::string& bytes, const std::string& path) {
   auto fail = [&](const std::string& msg) -> void {
     throw std::runtime_error("checkpoint '" + path + "': " + msg);
   };
-  if (file_size < static_cast<std::streamoff>(kHeaderSize)) {
-    fail("truncated: " + std::to_string(file_size) + " bytes, shorter than the " +
+  if (bytes.size() < kHeaderSize) {
+    fail("truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the " +
          std::to_string(kHeaderSize) + "-byte header");
   }
-  std::string header(kHeaderSize, '\0');
-  in.read(header.data(), static_cast<std::streamsize>(kHeaderSize));
-  if (std::memcmp(header.data(), kMagic, sizeof(kMagic)) != 0) fail("not an rcbc checkpoint (bad magic)");
+  if (std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) fail("not an rcbc checkpoint (bad magic)");
+  const std::string header = bytes.substr(0, kHeaderSize);
   Reader h(header, path);
   h.u64("magic");
   const std::uint32_t version = h.u32("version");
@@ -209,14 +261,12 @@ Checkpoint Checkpoint::load(const std::string& path) {
   const std::uint32_t n_tensors = h.u32("tensor count");
   const std::uint64_t body_size = h.u64("body size");
   const std::uint32_t expected_crc = h.u32("checksum");
-  const std::uint64_t actual_body = static_cast<std::uint64_t>(file_size) - kHeaderSize;
+  const std::uint64_t actual_body = bytes.size() - kHeaderSize;
   if (body_size != actual_body) {
     fail(std::string(body_size > actual_body ? "truncated" : "trailing data") + ": header announces " +
          std::to_string(body_size) + " body bytes, file has " + std::to_string(actual_body));
   }
-  std::string body(body_size, '\0');
-  in.read(body.data(), static_cast<std::streamsize>(body_size));
-  if (!in) fail("read error");
+  const std::string body = bytes.substr(kHeaderSize);
   const std::uint32_t crc = crc32(body.data(), body.size());
   if (crc != expected_crc) fail("checksum mismatch (file corrupt)");
 
@@ -237,6 +287,13 @@ Checkpoint Checkpoint::load(const std::string& path) {
              " exceeds the file size");
     }
     r.need(rows * cols * sizeof(double), "tensor '" + name + "' data");
+    // An empty tensor may still claim a huge other dimension: beyond int32 it cannot come from
+    // save() and would turn negative as Tensor's int64.
+    constexpr std::uint64_t kMaxDim = 0x7FFFFFFFULL;
+    if (rows > kMaxDim || cols > kMaxDim) {
+      r.fail("tensor '" + name + "' shape " + std::to_string(rows) + "x" + std::to_string(cols) +
+             " is implausible (corrupt file)");
+    }
     Tensor t;
     t.rows = static_cast<std::int64_t>(rows);
     t.cols = static_cast<std::int64_t>(cols);
