@@ -234,7 +234,8 @@ class ExperimentRunner {
               << x_.iterations << " iterations each) on " << jobs << " worker(s); output in " << out_.string()
               << std::endl;
     summary_.open(out_ / "summary.csv");
-    summary_ << "method,variant,seed,iterations,env_steps,seconds,final_train_return,eval_return,eval_length";
+    summary_ << "method,variant,seed,iterations,env_steps,seconds,run_seconds,final_train_return,eval_return,"
+                "eval_length";
     if (!x_.eval_alphas.empty()) frontier_.open(out_ / "frontier.csv");
     start_ = std::chrono::steady_clock::now();
     runAll(first, jobs);
@@ -289,6 +290,7 @@ class ExperimentRunner {
     const rcbc::data::DemonstrationDataset* demo =
         run.method->uses_demonstrations ? &demos_.at(run.variant->name) : nullptr;
     rcbc::rl::Trainer trainer(*env, config, demo);
+    const auto run_start = std::chrono::steady_clock::now();
 
     const std::string id = run.id();
     std::ofstream csv(out_ / "runs" / (id + ".csv"));
@@ -329,6 +331,9 @@ class ExperimentRunner {
       csv << "\n";
     }
     csv.close();
+    // This run's training time (wall; with --jobs N runs share the cores).
+    const double run_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
     trainer.save((out_ / "runs" / (id + ".ckpt")).string(),
                  {{"experiment", x_.name}, {"method", run.method->name}, {"variant", run.variant->name}});
     const auto final_eval =
@@ -358,8 +363,8 @@ class ExperimentRunner {
       header_done_ = true;
     }
     summary_ << run.method->name << "," << run.variant->name << "," << run.seed << "," << stats.iteration
-             << "," << stats.env_steps << "," << num(elapsed()) << "," << num(stats.mean_episode_return)
-             << "," << num(final_eval.meanReturn()) << ","
+             << "," << stats.env_steps << "," << num(elapsed()) << "," << num(run_seconds) << ","
+             << num(stats.mean_episode_return) << "," << num(final_eval.meanReturn()) << ","
              << (final_eval.lengths.empty() ? 0 : final_eval.lengths.front());
     writeMetricMeans(summary_, final_eval, metric_names.size());
     writePath(summary_, final_eval, *eval_env);
