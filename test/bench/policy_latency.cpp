@@ -1,0 +1,339 @@
+// Latency of the driving loop's ROS leg: vehicle/state published -> vehicle/command received,
+// through a real ROS master on loopback and the real policy_node, one message in flight at a
+// time (as the bridge's synchronous mode runs it); and the policy's inference time per call.
+//
+//   rosrun rcbc policy_latency [--messages N] [--policy CKPT] [--no-nodelay]
+//
+// The program starts what it needs and stops it again: its own rosmaster (`rosmaster --core`
+// on a free TCP port of 127.0.0.1, so it never meets another roscore) and policy_node (the
+// executable next to this one, else `rosrun rcbc policy_node`) driving with CKPT (default: the
+// lap-driving fixture test/data/torcs_lap_policy.ckpt). The states are the real ones of
+// bags/torcs_expert_demo.bag, replayed in order. Both subscriptions use TCP_NODELAY
+// (policy_node subscribes vehicle/state with ros::TransportHints().tcpNoDelay(); this program
+// subscribes vehicle/command with it; --no-nodelay drops it on the command leg to show what
+// Nagle's algorithm costs). Prints p50/p90/p99/p99.9/max of the round trip over N messages
+// (default 20,000, after 1,000 warm-up messages), the inference time per call timed here
+// around Policy::actDeterministic (the call policy_node times), and the mean and max
+// inference_time_us that policy_node reported on ~status during the run.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <rcbc/PolicyStatus.h>
+#include <rcbc/VehicleCommand.h>
+#include <rcbc/VehicleState.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "rcbc/envs/torcs_env.h"
+#include "rcbc/ros/demonstration_bag_file.h"
+#include "rcbc/ros/policy_node.h"
+#include "rcbc/ros/vehicle_conversions.h"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Options {
+  int messages = 20000;
+  int warmup = 1000;
+  std::string policy = std::string(RCBC_SOURCE_DIR) + "/test/data/torcs_lap_policy.ckpt";
+  std::string bag = std::string(RCBC_SOURCE_DIR) + "/bags/torcs_expert_demo.bag";
+  bool nodelay = true;
+};
+
+[[noreturn]] void usage(const char* what) {
+  std::fprintf(stderr,
+               "policy_latency: %s\nusage: policy_latency [--messages N (>= 1)] [--policy CHECKPOINT] "
+               "[--no-nodelay]\n",
+               what);
+  std::exit(2);
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--messages" && i + 1 < argc) {
+      o.messages = std::atoi(argv[++i]);
+      if (o.messages < 1) usage("--messages must be a positive number");
+    } else if (a == "--policy" && i + 1 < argc) {
+      o.policy = argv[++i];
+    } else if (a == "--no-nodelay") {
+      o.nodelay = false;
+    } else if (a.rfind("__", 0) == 0 || a.find(":=") != std::string::npos) {
+      // ROS remapping arguments (rosrun / roslaunch): ros::init handles them.
+    } else {
+      usage(("unknown argument '" + a + "'").c_str());
+    }
+  }
+  if (!fs::exists(o.policy))
+    usage(("checkpoint " + o.policy + " does not exist; give --policy (a checkpoint of env torcs)").c_str());
+  return o;
+}
+
+int freeTcpPort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) throw std::runtime_error(std::string("socket(): ") + std::strerror(errno));
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  socklen_t len = sizeof addr;
+  int port = -1;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0)
+    port = ntohs(addr.sin_port);
+  ::close(fd);
+  if (port <= 0) throw std::runtime_error("cannot find a free TCP port for the ROS master");
+  return port;
+}
+
+// fork + exec with stdout/stderr to `log`; the child dies with this process.
+pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork(): ") + std::strerror(errno));
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    if (FILE* f = std::fopen(log.c_str(), "w")) {
+      ::dup2(fileno(f), 1);
+      ::dup2(fileno(f), 2);
+    }
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execvp(args[0], args.data());
+    std::fprintf(stderr, "exec %s: %s\n", args[0], std::strerror(errno));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+void stop(pid_t pid) {
+  if (pid <= 0) return;
+  ::kill(pid, SIGINT);
+  for (int i = 0; i < 100; ++i) {
+    if (::waitpid(pid, nullptr, WNOHANG) == pid) return;
+    ::usleep(50000);
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+}
+
+bool exited(pid_t pid) { return ::waitpid(pid, nullptr, WNOHANG) == pid; }
+
+std::vector<rcbc::VehicleState> readStates(const std::string& path) {
+  rosbag::Bag bag;
+  rcbc_ros::openDemonstrationBag(bag, path);
+  std::vector<rcbc::VehicleState> out;
+  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{"vehicle/state", "/vehicle/state"}));
+  for (const auto& m : view) {
+    if (auto s = m.instantiate<rcbc::VehicleState>()) out.push_back(*s);
+  }
+  if (out.empty()) throw std::runtime_error(path + " holds no rcbc/VehicleState on vehicle/state");
+  return out;
+}
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const std::size_t i =
+      std::min(v.size() - 1, static_cast<std::size_t>(p / 100.0 * static_cast<double>(v.size())));
+  return v[i];
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options opt = parse(argc, argv);
+  const std::vector<rcbc::VehicleState> states = readStates(opt.bag);
+
+  // 1. Inference in this process, on the same checkpoint and the same observations.
+  rcbc_ros::LoadedPolicy loaded = rcbc_ros::loadVehiclePolicy(opt.policy);
+  std::vector<Eigen::VectorXd> observations;
+  for (const auto& s : states) {
+    Eigen::VectorXd obs(rcbc::envs::kTorcsObservationSize);
+    rcbc::envs::torcsObservation(rcbc_ros::fromMsg(s), obs.data());
+    observations.push_back(obs);
+  }
+  std::vector<double> inference_us;
+  double checksum = 0;
+  for (int i = 0; i < opt.warmup + opt.messages; ++i) {
+    const auto& obs = observations[static_cast<std::size_t>(i) % observations.size()];
+    const auto t0 = Clock::now();
+    const Eigen::VectorXd a = loaded.policy.actDeterministic(obs);
+    const auto t1 = Clock::now();
+    checksum += a[0];
+    if (i >= opt.warmup) inference_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+
+  // 2. A private master and the real policy_node.
+  const int master_port = freeTcpPort();
+  const std::string master_uri = "http://127.0.0.1:" + std::to_string(master_port);
+  ::setenv("ROS_MASTER_URI", master_uri.c_str(), 1);
+  ::setenv("ROS_IP", "127.0.0.1", 1);
+  ::unsetenv("ROS_HOSTNAME");
+  const std::string log_dir = fs::temp_directory_path() / ("policy_latency_" + std::to_string(::getpid()));
+  fs::create_directories(log_dir);
+  const pid_t master =
+      spawn({"rosmaster", "--core", "-p", std::to_string(master_port)}, log_dir + "/rosmaster.log");
+
+  ros::init(argc, argv, "policy_latency", ros::init_options::AnonymousName);
+  const auto master_deadline = Clock::now() + std::chrono::seconds(20);
+  while (!ros::master::check()) {
+    if (exited(master) || Clock::now() > master_deadline) {
+      std::fprintf(stderr, "policy_latency: the ROS master did not come up on %s (log %s/rosmaster.log)\n",
+                   master_uri.c_str(), log_dir.c_str());
+      return 1;
+    }
+    ::usleep(50000);
+  }
+  const fs::path self = fs::read_symlink("/proc/self/exe").parent_path();
+  std::vector<std::string> node_cmd;
+  if (fs::exists(self / "policy_node"))
+    node_cmd = {(self / "policy_node").string()};
+  else
+    node_cmd = {"rosrun", "rcbc", "policy_node"};
+  for (const std::string& a :
+       std::vector<std::string>{"__name:=policy", "_policy:=" + opt.policy, "_status_period:=0.5"})
+    node_cmd.push_back(a);
+  const pid_t node = spawn(node_cmd, log_dir + "/policy_node.log");
+
+  int failures = 0;
+  {
+    ros::NodeHandle nh;
+    ros::CallbackQueue queue;  // answers are taken one at a time in this thread
+    nh.setCallbackQueue(&queue);
+    ros::Publisher pub = nh.advertise<rcbc::VehicleState>("vehicle/state", 10);
+    std::uint32_t answered_nsec = 0;
+    bool answered = false;
+    Clock::time_point received;
+    ros::TransportHints hints;
+    if (opt.nodelay) hints = ros::TransportHints().tcpNoDelay();
+    ros::Subscriber sub = nh.subscribe<rcbc::VehicleCommand>(
+        "vehicle/command", 10,
+        [&](const rcbc::VehicleCommand::ConstPtr& c) {
+          received = Clock::now();
+          answered_nsec = c->header.stamp.nsec;
+          answered = true;
+        },
+        ros::VoidConstPtr(), hints);
+    std::vector<rcbc::PolicyStatus> statuses;
+    ros::Subscriber status_sub = nh.subscribe<rcbc::PolicyStatus>(
+        "policy/status", 100, [&](const rcbc::PolicyStatus::ConstPtr& s) { statuses.push_back(*s); });
+
+    const auto connect_deadline = Clock::now() + std::chrono::seconds(30);
+    while (ros::ok() && (pub.getNumSubscribers() == 0 || sub.getNumPublishers() == 0)) {
+      if (exited(node) || Clock::now() > connect_deadline) {
+        std::fprintf(stderr, "policy_latency: policy_node did not connect (log %s/policy_node.log)\n",
+                     log_dir.c_str());
+        stop(master);
+        return 1;
+      }
+      queue.callAvailable(ros::WallDuration(0.01));
+    }
+    ros::WallDuration(0.2).sleep();  // both connections complete on both sides
+
+    std::vector<double> round_trip_us;
+    int lost = 0;
+    rcbc::VehicleState msg;
+    const auto run_start = Clock::now();
+    std::size_t status_start = 0;
+    for (int i = 0; ros::ok() && i < opt.warmup + opt.messages; ++i) {
+      if (i == opt.warmup) {
+        queue.callAvailable();
+        status_start = statuses.size();
+      }
+      msg = states[static_cast<std::size_t>(i) % states.size()];
+      msg.header.stamp = ros::Time(1000, static_cast<std::uint32_t>(i));  // the answer carries it back
+      answered = false;
+      const auto sent = Clock::now();
+      pub.publish(msg);
+      const auto give_up = sent + std::chrono::seconds(1);
+      while (ros::ok() && !(answered && answered_nsec == static_cast<std::uint32_t>(i)) &&
+             Clock::now() < give_up)
+        queue.callOne(ros::WallDuration(0.1));
+      if (!(answered && answered_nsec == static_cast<std::uint32_t>(i))) {
+        ++lost;
+        continue;
+      }
+      if (i >= opt.warmup)
+        round_trip_us.push_back(std::chrono::duration<double, std::micro>(received - sent).count());
+    }
+    const double run_s = std::chrono::duration<double>(Clock::now() - run_start).count();
+    ros::WallDuration(0.6).sleep();  // one more ~status period
+    queue.callAvailable();
+
+    if (round_trip_us.empty()) {
+      std::fprintf(stderr, "policy_latency: no answers (log %s/policy_node.log)\n", log_dir.c_str());
+      failures = 1;
+    } else {
+      // policy_node's own figures: the mean of each ~status window, weighted by its commands.
+      double node_sum = 0, node_max = 0;
+      std::uint64_t node_n = 0, prev = status_start ? statuses[status_start - 1].commands : 0;
+      for (std::size_t k = status_start; k < statuses.size(); ++k) {
+        const std::uint64_t n = statuses[k].commands - prev;
+        prev = statuses[k].commands;
+        node_sum += statuses[k].inference_time_us * static_cast<double>(n);
+        node_n += n;
+        node_max = std::max(node_max, statuses[k].max_inference_time_us);
+      }
+      const double p99 = percentile(round_trip_us, 99), inf_mean = mean(inference_us);
+      std::printf(
+          "policy_latency: %s (%d-%d MLP), states of %s\n", opt.policy.c_str(),
+          loaded.policy.config().hidden_sizes.empty() ? 0 : loaded.policy.config().hidden_sizes.front(),
+          loaded.policy.config().hidden_sizes.empty() ? 0 : loaded.policy.config().hidden_sizes.back(),
+          fs::path(opt.bag).filename().c_str());
+      std::printf(
+          "vehicle/state -> policy_node -> vehicle/command through rosmaster on 127.0.0.1 (TCP_NODELAY %s): "
+          "%zu round trips in %.2f s (%.0f/s), %d lost\n",
+          opt.nodelay ? "on both legs" : "on the state leg only", round_trip_us.size(), run_s,
+          static_cast<double>(round_trip_us.size() + static_cast<std::size_t>(opt.warmup)) / run_s, lost);
+      std::printf(
+          "  round trip us: p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  mean %.1f   (target p99 < "
+          "300: %s)\n",
+          percentile(round_trip_us, 50), percentile(round_trip_us, 90), p99, percentile(round_trip_us, 99.9),
+          percentile(round_trip_us, 100), mean(round_trip_us), p99 < 300 ? "met" : "MISSED");
+      std::printf(
+          "  inference us per call (Policy::actDeterministic, this process, %zu calls): mean %.2f  p50 %.2f  "
+          "p99 %.2f   (target < 5: %s)\n",
+          inference_us.size(), inf_mean, percentile(inference_us, 50), percentile(inference_us, 99),
+          inf_mean < 5 ? "met" : "MISSED");
+      if (node_n > 0)
+        std::printf(
+            "  inference us per call reported by policy_node ~status over %llu commands: mean %.2f  max "
+            "%.1f\n",
+            static_cast<unsigned long long>(node_n), node_sum / static_cast<double>(node_n), node_max);
+      else
+        std::printf("  policy_node published no ~status during the run\n");
+      if (checksum == 12345.678) std::printf(" ");  // keeps the timed calls from being optimised away
+    }
+  }
+  ros::shutdown();
+  stop(node);
+  stop(master);
+  std::error_code ec;
+  if (!failures) fs::remove_all(log_dir, ec);
+  return failures;
+}
