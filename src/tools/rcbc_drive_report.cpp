@@ -1,0 +1,377 @@
+// The driving report of the paper's section 4.3 (Figure 5, Table 1) from recorded drives:
+// bags of vehicle/state and vehicle/applied_command (launch/drive_record.launch), one per
+// driver. For each drive, over its first lap from the grid: lap time, average speed, steering
+// smoothness (rcbc::metrics::smoothness: mean |delta steer|, sign changes per second, CAPS Sm
+// at the control rate); and the episode return as training scores it (TorcsEnv's reward and
+// end rules, rcbc/envs/torcs_reward.h, over the first --episode-steps steps from the grid).
+// Writes report.md (table + check of the targets), drives.csv and steering_traces.csv (the
+// Figure 5 data; scripts/plot_drive draws it).
+//
+//   rosrun rcbc rcbc_drive_report --output DIR [--episode-steps 4000] [--threshold R_HAT]
+//       [--sample-rate 50] [--deadband 0.01] [--title TEXT] [--note TEXT] [--check]
+//       expert=expert.bag ppo=ppo.bag constrain2=constrain2.bag rcbc=rcbc.bag
+//
+// The check of the targets (issue 5) needs drives named expert, ppo and rcbc: RCBC's steering
+// at least 3x smoother than PPO's by mean |delta steer| and by Sm, at least 3x fewer sign changes
+// per second, its average speed >= the expert's and >= 85 % of PPO's, its episode return >=
+// R_hat (--threshold), and both PPO and RCBC complete the lap. --check: exit status 1 when one
+// fails (the report is written either way).
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <rcbc/VehicleCommand.h>
+#include <rcbc/VehicleState.h>
+
+#include "rcbc/envs/torcs_env.h"
+#include "rcbc/envs/torcs_reward.h"
+#include "rcbc/metrics/smoothness.h"
+#include "rcbc/ros/demonstration_bag_file.h"
+#include "rcbc/ros/vehicle_conversions.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Options {
+  fs::path output;
+  int episode_steps = 4000;
+  double threshold = std::numeric_limits<double>::quiet_NaN();
+  double sample_rate = 50.0;
+  double deadband = 0.01;
+  std::string title = "TORCS driving report (paper section 4.3)";
+  std::string note;
+  bool check = false;
+  std::vector<std::pair<std::string, std::string>> drives;  // name, bag
+};
+
+struct Drive {
+  std::string name, bag;
+  int states = 0;
+  bool lap_completed = false;
+  double lap_time = NAN;
+  int lap_steps = 0;
+  double avg_speed = NAN, max_speed = NAN, distance = NAN;
+  double max_abs_track_position = 0.0, damage = 0.0;
+  double episode_return = 0.0;
+  int episode_steps = 0;
+  std::string episode_end;  // "time limit", "off track", ..., "bag ended"
+  std::vector<double> steering;
+  rcbc::metrics::Smoothness smooth;
+};
+
+std::string fmt(double v, int precision) {
+  if (std::isnan(v)) return "n/a";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(precision) << v;
+  return s.str();
+}
+
+Drive readDrive(const std::string& name, const std::string& path, const Options& o) {
+  Drive d;
+  d.name = name;
+  d.bag = path;
+  rosbag::Bag bag;
+  rcbc_ros::openDemonstrationBag(bag, path);
+  std::vector<rcbc::VehicleState> states;
+  std::map<std::int64_t, double> applied;  // stamp (ns) -> steering applied at that tick
+  std::vector<std::string> topics = rcbc_ros::demonstrationTopicForms("vehicle/state");
+  for (const auto& t : rcbc_ros::demonstrationTopicForms("vehicle/applied_command")) topics.push_back(t);
+  try {
+    rosbag::View view(bag, rosbag::TopicQuery(topics));
+    for (const rosbag::MessageInstance& m : view) {
+      if (auto s = m.instantiate<rcbc::VehicleState>()) {
+        states.push_back(*s);
+      } else if (auto c = m.instantiate<rcbc::VehicleCommand>()) {
+        applied[static_cast<std::int64_t>(c->header.stamp.toNSec())] = c->steering;
+      }
+    }
+  } catch (const rosbag::BagException& e) {
+    throw std::runtime_error(rcbc_ros::corruptDemonstrationBagMessage(path, e.what()));
+  }
+  std::stable_sort(states.begin(), states.end(),
+                   [](const auto& a, const auto& b) { return a.header.stamp < b.header.stamp; });
+  if (states.size() < 2)
+    throw std::runtime_error("bag " + path + " (" + name + ") holds " + std::to_string(states.size()) +
+                             " vehicle/state message(s): record a drive with launch/drive_record.launch");
+  if (applied.empty())
+    throw std::runtime_error("bag " + path + " (" + name +
+                             ") holds no vehicle/applied_command: record it with launch/drive_record.launch");
+  d.states = static_cast<int>(states.size());
+
+  // The training episode: reset at the first state, then episode_steps steps (TorcsEnv rules).
+  const rcbc::envs::TorcsEnvConfig env;  // its default end rules
+  d.episode_end = "bag ended";
+  int terminated_at = -1;  // state index where the env would have ended the episode
+  for (int k = 1; k < static_cast<int>(states.size()); ++k) {
+    const auto s = rcbc_ros::fromMsg(states[k]);
+    d.episode_return += rcbc::envs::torcsReward(s, states[k - 1].damage);
+    d.episode_steps = k;
+    const auto end = rcbc::envs::torcsTermination(s, k, env.no_progress_grace_steps, env.min_progress_mps);
+    if (end.any()) {
+      d.episode_end = end.off_track ? "off track" : end.backwards ? "backwards" : "no progress";
+      terminated_at = k;
+      break;
+    }
+    if (k >= o.episode_steps) {
+      d.episode_end = "time limit";
+      break;
+    }
+  }
+  if (terminated_at < 0) {  // the rules once more beyond the episode: where the lap would end
+    for (int k = d.episode_steps + 1; k < static_cast<int>(states.size()) && terminated_at < 0; ++k) {
+      if (rcbc::envs::torcsTermination(rcbc_ros::fromMsg(states[k]), k, env.no_progress_grace_steps,
+                                       env.min_progress_mps)
+              .any())
+        terminated_at = k;
+    }
+  }
+
+  // The first lap from the grid: the states before the first one that reports a lap time, or,
+  // without a lap, up to where the env would have ended the episode (off track, ...).
+  double speed_sum = 0.0, max_speed = 0.0;
+  for (int k = 0; k < static_cast<int>(states.size()); ++k) {
+    const auto& s = states[k];
+    if (s.last_lap_time > 0.0) {
+      d.lap_completed = true;
+      d.lap_time = s.last_lap_time;
+      break;
+    }
+    if (terminated_at >= 0 && k > terminated_at) break;
+    ++d.lap_steps;
+    speed_sum += s.speed_x;
+    max_speed = std::max(max_speed, s.speed_x);
+    d.max_abs_track_position = std::max(d.max_abs_track_position, std::fabs(s.track_position));
+    d.damage = s.damage;
+    d.distance = s.distance_raced;
+    const auto it = applied.find(static_cast<std::int64_t>(s.header.stamp.toNSec()));
+    if (it != applied.end()) d.steering.push_back(it->second);
+  }
+  d.avg_speed = speed_sum / std::max(1, d.lap_steps);
+  d.max_speed = max_speed;
+  if (d.steering.size() >= 2) d.smooth = rcbc::metrics::smoothness(d.steering, o.sample_rate, o.deadband);
+  return d;
+}
+
+const Drive* find(const std::vector<Drive>& drives, const std::string& name) {
+  for (const auto& d : drives)
+    if (d.name == name) return &d;
+  return nullptr;
+}
+
+struct Target {
+  std::string what;
+  double value, needed;
+  bool pass;
+  std::string detail;
+};
+
+// ratio a/b with "b == 0" handled: a smoother (lower) RCBC figure gives a ratio >= 3.
+double ratio(double ppo, double rcbc) {
+  if (rcbc == 0.0) return ppo > 0.0 ? std::numeric_limits<double>::infinity() : 1.0;
+  return ppo / rcbc;
+}
+
+std::vector<Target> checkTargets(const std::vector<Drive>& drives, const Options& o) {
+  std::vector<Target> t;
+  const Drive* expert = find(drives, "expert");
+  const Drive* ppo = find(drives, "ppo");
+  const Drive* rcbc = find(drives, "rcbc");
+  if (!expert || !ppo || !rcbc) return t;
+  auto add = [&](std::string what, double value, double needed, std::string detail) {
+    t.push_back({std::move(what), value, needed, value >= needed, std::move(detail)});
+  };
+  add("PPO completes the lap", ppo->lap_completed ? 1 : 0, 1, ppo->lap_completed ? "yes" : "no");
+  add("RCBC completes the lap", rcbc->lap_completed ? 1 : 0, 1, rcbc->lap_completed ? "yes" : "no");
+  const double r1 = ratio(ppo->smooth.mean_abs_change, rcbc->smooth.mean_abs_change);
+  add("mean abs(delta steer): PPO / RCBC >= 3", r1, 3.0,
+      fmt(ppo->smooth.mean_abs_change, 4) + " / " + fmt(rcbc->smooth.mean_abs_change, 4) + " = " +
+          fmt(r1, 2));
+  const double r2 = ratio(ppo->smooth.caps_sm, rcbc->smooth.caps_sm);
+  add("CAPS Sm: PPO / RCBC >= 3", r2, 3.0,
+      fmt(ppo->smooth.caps_sm, 4) + " / " + fmt(rcbc->smooth.caps_sm, 4) + " = " + fmt(r2, 2));
+  const double r3 = ratio(ppo->smooth.sign_changes_per_second, rcbc->smooth.sign_changes_per_second);
+  add("sign changes/s: PPO / RCBC >= 3", r3, 3.0,
+      fmt(ppo->smooth.sign_changes_per_second, 3) + " / " + fmt(rcbc->smooth.sign_changes_per_second, 3) +
+          " = " + fmt(r3, 2));
+  add("RCBC speed >= expert's", rcbc->avg_speed, expert->avg_speed,
+      fmt(rcbc->avg_speed, 2) + " vs " + fmt(expert->avg_speed, 2) + " m/s (" +
+          fmt(100.0 * (rcbc->avg_speed / expert->avg_speed - 1.0), 1) + " %)");
+  add("RCBC speed >= 85 % of PPO's", rcbc->avg_speed, 0.85 * ppo->avg_speed,
+      fmt(rcbc->avg_speed, 2) + " vs 0.85 x " + fmt(ppo->avg_speed, 2) + " = " +
+          fmt(0.85 * ppo->avg_speed, 2) + " m/s (RCBC at " +
+          fmt(100.0 * rcbc->avg_speed / ppo->avg_speed, 1) + " % of PPO)");
+  if (!std::isnan(o.threshold)) {
+    add("RCBC episode return >= R_hat", rcbc->episode_return, o.threshold,
+        fmt(rcbc->episode_return, 0) + " vs " + fmt(o.threshold, 0) + " (" +
+            fmt(100.0 * (rcbc->episode_return / o.threshold - 1.0), 1) + " %)");
+  }
+  return t;
+}
+
+void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& targets, const Options& o) {
+  fs::create_directories(o.output);
+  {
+    std::ofstream csv(o.output / "drives.csv");
+    csv << "name,bag,lap_completed,lap_time_s,lap_steps,avg_speed_mps,max_speed_mps,distance_m,"
+           "episode_return,episode_steps,episode_end,mean_abs_steer_change,sign_changes,"
+           "sign_changes_per_s,caps_sm,share_near_lock,max_abs_track_position,damage\n";
+    for (const auto& d : drives) {
+      csv << d.name << "," << d.bag << "," << (d.lap_completed ? 1 : 0) << "," << fmt(d.lap_time, 3) << ","
+          << d.lap_steps << "," << fmt(d.avg_speed, 4) << "," << fmt(d.max_speed, 4) << ","
+          << fmt(d.distance, 1) << "," << fmt(d.episode_return, 1) << "," << d.episode_steps << ","
+          << d.episode_end << "," << fmt(d.smooth.mean_abs_change, 6) << "," << d.smooth.sign_changes << ","
+          << fmt(d.smooth.sign_changes_per_second, 4) << "," << fmt(d.smooth.caps_sm, 6) << ","
+          << fmt(d.smooth.share_near_limit, 4) << "," << fmt(d.max_abs_track_position, 3) << ","
+          << fmt(d.damage, 1) << "\n";
+    }
+  }
+  {
+    std::ofstream csv(o.output / "steering_traces.csv");
+    csv << "step";
+    std::size_t longest = 0;
+    for (const auto& d : drives) {
+      csv << "," << d.name;
+      longest = std::max(longest, d.steering.size());
+    }
+    csv << "\n";
+    for (std::size_t i = 0; i < longest; ++i) {
+      csv << i;
+      for (const auto& d : drives) csv << "," << (i < d.steering.size() ? fmt(d.steering[i], 5) : "");
+      csv << "\n";
+    }
+  }
+  std::ofstream md(o.output / "report.md");
+  md << "# " << o.title << "\n\n";
+  if (!o.note.empty()) md << o.note << "\n\n";
+  md << "One lap of g-track-1 from the grid per driver, driven through ROS (torcs_bridge_node + "
+        "policy_node / expert_driver_node, deterministic actions). Smoothness of the applied steering over "
+        "the lap at "
+     << fmt(o.sample_rate, 0) << " Hz: mean |Δsteer| per step, sign changes per second (values within ±"
+     << fmt(o.deadband, 3)
+     << " count as no sign), CAPS Sm (amplitude-weighted frequency / Nyquist; lower is smoother). "
+        "Episode return: TorcsEnv's reward over the first "
+     << o.episode_steps << " steps from the grid, the training episode"
+     << (std::isnan(o.threshold) ? "" : " (R̂ = " + fmt(o.threshold, 0) + ")") << ".\n\n";
+  md << "| driver | lap time (s) | avg speed (m/s) | episode return | mean \\|Δsteer\\| | sign changes/s | "
+        "CAPS Sm | at ≥95 % lock | max \\|trackPos\\| | damage |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& d : drives) {
+    md << "| " << d.name << " | "
+       << (d.lap_completed ? fmt(d.lap_time, 2) : "no lap (" + fmt(d.distance, 0) + " m)") << " | "
+       << fmt(d.avg_speed, 2) << " | " << fmt(d.episode_return, 0)
+       << (d.episode_end == "time limit"
+               ? ""
+               : " (" + d.episode_end + " at " + std::to_string(d.episode_steps) + ")")
+       << " | " << fmt(d.smooth.mean_abs_change, 4) << " | " << fmt(d.smooth.sign_changes_per_second, 3)
+       << " | " << fmt(d.smooth.caps_sm, 4) << " | " << fmt(100.0 * d.smooth.share_near_limit, 1) << " % | "
+       << fmt(d.max_abs_track_position, 2) << " | " << fmt(d.damage, 0) << " |\n";
+  }
+  md << "\n![steering traces](torcs_steering.png)\n\n";
+  if (!targets.empty()) {
+    int failed = 0;
+    for (const auto& t : targets) failed += t.pass ? 0 : 1;
+    md << "## Check of the targets (issue 5): " << (targets.size() - failed) << " of " << targets.size()
+       << " met\n\n| target | measured | |\n|---|---|---|\n";
+    for (const auto& t : targets)
+      md << "| " << t.what << " | " << t.detail << " | " << (t.pass ? "met" : "**MISSED**") << " |\n";
+    md << "\n";
+  }
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--output") {
+      o.output = value();
+    } else if (a == "--episode-steps") {
+      o.episode_steps = std::stoi(value());
+    } else if (a == "--threshold") {
+      o.threshold = std::stod(value());
+    } else if (a == "--sample-rate") {
+      o.sample_rate = std::stod(value());
+    } else if (a == "--deadband") {
+      o.deadband = std::stod(value());
+    } else if (a == "--title") {
+      o.title = value();
+    } else if (a == "--note") {
+      o.note = value();
+    } else if (a == "--check") {
+      o.check = true;
+    } else if (a.rfind("__", 0) == 0 || a.find(":=") != std::string::npos) {
+      continue;  // roslaunch remappings
+    } else if (a.find('=') != std::string::npos && a[0] != '-') {
+      o.drives.emplace_back(a.substr(0, a.find('=')), a.substr(a.find('=') + 1));
+    } else {
+      throw std::invalid_argument("unknown argument '" + a + "'");
+    }
+  }
+  if (o.output.empty()) throw std::invalid_argument("--output DIR is required");
+  if (o.drives.empty()) throw std::invalid_argument("give at least one drive as NAME=BAG");
+  if (o.episode_steps < 1) throw std::invalid_argument("--episode-steps must be >= 1");
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    o = parse(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "rcbc_drive_report: " << e.what()
+              << "\nusage: rcbc_drive_report --output DIR [--episode-steps N] [--threshold R_HAT] "
+                 "[--sample-rate HZ] [--deadband D] [--title T] [--note T] [--check] NAME=BAG...\n";
+    return 2;
+  }
+  try {
+    std::vector<Drive> drives;
+    for (const auto& [name, bag] : o.drives) drives.push_back(readDrive(name, bag, o));
+    const auto targets = checkTargets(drives, o);
+    writeOutputs(drives, targets, o);
+    std::cout << std::left << std::setw(12) << "driver" << std::right << std::setw(10) << "lap (s)"
+              << std::setw(10) << "v (m/s)" << std::setw(10) << "return" << std::setw(12) << "|dsteer|"
+              << std::setw(10) << "sign/s" << std::setw(10) << "Sm"
+              << "\n";
+    for (const auto& d : drives) {
+      std::cout << std::left << std::setw(12) << d.name << std::right << std::setw(10)
+                << (d.lap_completed ? fmt(d.lap_time, 2) : "no lap") << std::setw(10) << fmt(d.avg_speed, 2)
+                << std::setw(10) << fmt(d.episode_return, 0) << std::setw(12)
+                << fmt(d.smooth.mean_abs_change, 4) << std::setw(10)
+                << fmt(d.smooth.sign_changes_per_second, 3) << std::setw(10) << fmt(d.smooth.caps_sm, 4)
+                << "\n";
+    }
+    int failed = 0;
+    for (const auto& t : targets) {
+      std::cout << (t.pass ? "  met     " : "  MISSED  ") << t.what << ": " << t.detail << "\n";
+      failed += t.pass ? 0 : 1;
+    }
+    std::cout << "report: " << (o.output / "report.md").string() << std::endl;
+    if (o.check && failed > 0) {
+      std::cout << failed << " target(s) missed" << std::endl;
+      return 1;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "rcbc_drive_report: " << e.what() << std::endl;
+    return 1;
+  }
+}
