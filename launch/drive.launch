@@ -14,6 +14,7 @@
   <arg name="port" default="3001" doc="SCR UDP port; 0: any free port"/>
   <arg name="real_time_factor" default="0.0" doc="cap on simulated/wall speed: 1 = real time (to watch), 0 = as fast as possible"/>
   <arg name="exit_at_race_end" default="true" doc="true: end the launch when the race ends"/>
+  <arg name="respawn" default="true" doc="restart policy_node (and the bridge, unless exit_at_race_end) when it exits, e.g. with status 3 after roscore went away"/>
 
   <include file="$(find rcbc)/launch/torcs.launch">
     <arg name="track" value="$(arg track)"/>
@@ -23,9 +24,12 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="exit_at_race_end" value="$(arg exit_at_race_end)"/>
     <arg name="wait_for_subscribers" value="1"/>  <!-- the race starts once the policy listens -->
+    <arg name="respawn" value="$(arg respawn)"/>
   </include>
 
-  <node pkg="rcbc" type="policy_node" name="policy" output="screen" required="true">
+  <!-- Respawned, not required: while it is gone the bridge's watchdog brakes the car, and a
+       restarted policy_node picks up driving (a bad checkpoint makes it exit again, once a second). -->
+  <node pkg="rcbc" type="policy_node" name="policy" output="screen" respawn="$(arg respawn)" respawn_delay="1">
     <rosparam command="load" file="$(find rcbc)/config/policy.yaml"/>
     <param name="package_dir" value="$(find rcbc)"/>
     <param name="policy" value="$(arg policy)"/>

@@ -27,7 +27,10 @@
     <arg name="wait_for_subscribers" value="$(eval 2 if driver == 'expert' else 1)"/>
   </include>
 
-  <node if="$(eval driver == 'expert')" pkg="rcbc" type="expert_driver_node" name="expert_driver" output="screen">
+  <!-- The expert is stateless: respawned when it exits (status 3: roscore went away). The
+       teleop is not (q quits it on purpose). -->
+  <node if="$(eval driver == 'expert')" pkg="rcbc" type="expert_driver_node" name="expert_driver" output="screen"
+        respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find rcbc)/config/expert_driver.yaml"/>
   </node>
   <node if="$(eval driver == 'teleop')" pkg="rcbc" type="keyboard_teleop_node" name="keyboard_teleop" output="screen"/>

@@ -2,12 +2,16 @@
 #include <ros/ros.h>
 
 #include "rcbc/ros/expert_driver.h"
+#include "rcbc/ros/master_watch.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "expert_driver");
   // Held outside the try: when the last NodeHandle goes, roscpp shuts down (and rosconsole
   // with it), so a constructor's error would never be printed.
   ros::NodeHandle nh, private_nh("~");
+  // roscore gone: shut down, exit with MasterWatch::kExitCode (roslaunch respawn restarts the node).
+  rcbc_ros::MasterWatch master_watch("expert_driver",
+                                     "no more commands (the bridge's watchdog brakes the car); exiting");
   try {
     rcbc_ros::ExpertDriver driver(nh, private_nh);
     ros::spin();
@@ -15,5 +19,5 @@ int main(int argc, char** argv) {
     ROS_FATAL("expert_driver: %s", e.what());
     return 1;
   }
-  return 0;
+  return master_watch.exitCode();
 }

@@ -1,6 +1,7 @@
 // policy_node: turns vehicle/state into vehicle/command with a checkpoint (see rcbc/ros/policy_node.h).
 #include <ros/ros.h>
 
+#include "rcbc/ros/master_watch.h"
 #include "rcbc/ros/policy_node.h"
 
 int main(int argc, char** argv) {
@@ -8,6 +9,9 @@ int main(int argc, char** argv) {
   // Held outside the try: when the last NodeHandle goes, roscpp shuts down (and rosconsole
   // with it), which would swallow the ROS_FATAL explaining why the node stopped.
   ros::NodeHandle nh, private_nh("~");
+  // roscore gone: shut down, exit with MasterWatch::kExitCode (roslaunch respawn restarts the node).
+  rcbc_ros::MasterWatch master_watch("policy",
+                                     "no more commands (the bridge's watchdog brakes the car); exiting");
   try {
     rcbc_ros::PolicyNode node(nh, private_nh);
     ros::spin();
@@ -15,5 +19,5 @@ int main(int argc, char** argv) {
     ROS_FATAL("policy: %s", e.what());
     return 1;
   }
-  return 0;
+  return master_watch.exitCode();
 }

@@ -3,6 +3,7 @@
 
 #include <ros/ros.h>
 
+#include "rcbc/ros/master_watch.h"
 #include "rcbc/ros/torcs_bridge.h"
 
 int main(int argc, char** argv) {
@@ -18,6 +19,8 @@ int main(int argc, char** argv) {
     ros::AsyncSpinner spinner(2);  // commands and ~restart; this thread runs the SCR loop
     spinner.start();
     bridge.run();
+    // roscore gone: the bridge braked the car; a non-zero status lets roslaunch respawn it.
+    if (bridge.masterLost()) return rcbc_ros::MasterWatch::kExitCode;
   } catch (const std::exception& e) {
     ROS_FATAL("torcs_bridge: %s", e.what());
     return 1;

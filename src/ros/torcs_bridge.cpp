@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -17,6 +18,7 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <rosgraph_msgs/Clock.h>
 
+#include "rcbc/ros/master_watch.h"
 #include "rcbc/ros/private_parameters.h"
 #include "rcbc/ros/vehicle_conversions.h"
 #include "rcbc/torcs/torcs_launcher.h"
@@ -31,6 +33,25 @@ namespace {
 
 constexpr double kTickSeconds = 0.02;                 // one SCR game tick of simulated time
 constexpr std::uint64_t kMinTicksBetweenShifts = 10;  // the gearbox needs time to engage
+// A TORCS launched here is checked for having died this often while no state comes (s, wall).
+constexpr double kDeathCheckPeriod = 0.1;
+// roscore lost: brake until the car is this slow (m/s), for at most this long (s, wall).
+constexpr double kStandstill_mps = 0.1;
+constexpr double kMasterLossBrakeLimit = 10.0;
+// A vehicle/command publisher counts as present for command_timeout of simulated time or this
+// long of wall time, whichever is longer: at hundreds of times real time a driver's answers
+// arrive in bursts further apart than command_timeout of simulated time.
+constexpr double kPublisherMemoryWall = 0.5;
+
+std::string describeExit(const rcbc::torcs::TorcsExit& e) {
+  if (e.signaled) {
+    const char* name = ::sigabbrev_np(e.signal);
+    return "was killed by signal " + std::to_string(e.signal) +
+           (name ? std::string(" (SIG") + name + ")" : "");
+  }
+  if (e.exited) return "exited with status " + std::to_string(e.code);
+  return "ended";
+}
 
 // A UDP port nothing is bound to right now (the kernel's pick), for ~port 0: lets several
 // bridges (tests run side by side) launch TORCS without agreeing on ports.
@@ -148,21 +169,35 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
   updater_.add("SCR link", this, &TorcsBridge::diagnoseLink);
   updater_.add("vehicle/state rate", this, &TorcsBridge::diagnoseRate);
   updater_.add("vehicle/command", this, &TorcsBridge::diagnoseCommands);
+  // run() brakes the car to a standstill and returns when roscore goes away.
+  master_watch_ =
+      std::make_unique<MasterWatch>("torcs_bridge", "braking the car to a standstill, then exiting",
+                                    std::function<void()>{}, MasterWatch::Ending::ByCaller);
 }
 
+bool TorcsBridge::masterLost() const { return master_watch_->lost(); }
+
 TorcsBridge::~TorcsBridge() {
+  master_watch_.reset();
   client_->close();
   launcher_.reset();  // stops TORCS when this node started it
 }
 
-void TorcsBridge::commandCallback(const rcbc::VehicleCommand::ConstPtr& msg) {
+void TorcsBridge::commandCallback(const ros::MessageEvent<rcbc::VehicleCommand const>& event) {
+  const rcbc::VehicleCommand::ConstPtr& msg = event.getConstMessage();
   ScrAction action;
   std::string reason;
   const CommandCheck check = checkCommand(*msg, action, &reason);
   std::lock_guard<std::mutex> lock(mutex_);
   ++counters_.commands;
+  if (dropping_commands_) {
+    // No car to command: nothing of it may carry over into the relaunched race.
+    ++counters_.dropped_while_down;
+    return;
+  }
   has_command_ = true;
   command_receipt_sim_s_ = published_sim_s_;
+  publishers_[event.getPublisherName()] = {published_sim_s_, command_receipt_wall_};
   command_receipt_wall_ = ros::WallTime::now();
   if (check == CommandCheck::Rejected) {
     ++counters_.rejected_commands;
@@ -203,7 +238,7 @@ bool TorcsBridge::restartCallback(std_srvs::Trigger::Request&, std_srvs::Trigger
 
 bool TorcsBridge::establishLink(bool relaunch) {
   int failed_handshakes = 0;
-  while (ros::ok()) {
+  while (ros::ok() && !master_watch_->lost()) {
     try {
       if (launcher_ && (relaunch || !launcher_->isRunning())) {
         link_state_ = "relaunching TORCS";
@@ -262,6 +297,7 @@ ros::Time TorcsBridge::publishState(const ScrState& state) {
     awaited_stamp_ = stamp;
     answered_ = false;
     awaiting_answer_ = true;
+    dropping_commands_ = false;  // a car again: commands from now on count
     ++counters_.states;
   }
   if (params_.publish_clock) {
@@ -305,8 +341,32 @@ ScrAction TorcsBridge::chooseAction(const ScrState& state, const ros::Time& now)
     awaiting_answer_ = false;
     last_command_age_s_ = has_command_ ? now.toSec() - command_receipt_sim_s_ : -1.0;
     // A command received before the first state has receipt time -1: it counts as stale.
-    if (has_command_ && command_valid_ && command_receipt_sim_s_ >= 0 &&
-        last_command_age_s_ <= params_.command_timeout + 1e-9) {
+    // Two controllers at once (e.g. teleop and the policy) would take turns at the wheel:
+    // brake until only one has been heard for command_timeout.
+    std::string heard;
+    int recent = 0;
+    const ros::WallTime wall_now = ros::WallTime::now();
+    for (auto it = publishers_.begin(); it != publishers_.end();) {
+      if (now.toSec() - it->second.first > params_.command_timeout + 1e-9 &&
+          (wall_now - it->second.second).toSec() > kPublisherMemoryWall) {
+        it = publishers_.erase(it);
+        continue;
+      }
+      heard += (recent++ ? ", " : "") + it->first;
+      ++it;
+    }
+    const bool conflict = recent > 1;
+    if (conflict && conflict_.empty())
+      ROS_ERROR(
+          "torcs_bridge: vehicle/command from %d publishers at once (%s): braking until only one is heard "
+          "for %.2f s (simulated) and %.1f s (wall)",
+          recent, heard.c_str(), params_.command_timeout, kPublisherMemoryWall);
+    else if (!conflict && !conflict_.empty())
+      ROS_WARN("torcs_bridge: only one vehicle/command publisher left (%s): following it", heard.c_str());
+    conflict_ = conflict ? heard : "";
+    if (conflict) ++counters_.conflict_actions;
+    if (has_command_ && command_valid_ && command_receipt_sim_s_ >= 0 && !conflict &&
+        last_command_age_s_ <= params_.command_timeout + 1e-9 && !master_watch_->lost()) {
       action = command_action_;
       hold = false;
     }
@@ -379,6 +439,42 @@ void TorcsBridge::performRestart() {
   restart_cv_.notify_all();
 }
 
+bool TorcsBridge::recoverFromTorcsDeath(std::uint64_t race_ticks, int pid) {
+  ++counters_.torcs_deaths;
+  lost_ticks_ = race_ticks;
+  std::ostringstream what;
+  what << "TORCS (torcs-bin, pid " << pid << ") " << describeExit(launcher_->lastExit()) << " at tick "
+       << race_ticks << " of the race";
+  last_torcs_death_ = what.str();
+  torcs_down_ = true;
+  outage_start_ = last_state_wall_.isZero() ? ros::WallTime::now() : last_state_wall_;
+  {
+    // No car now; nothing received meanwhile may steer the relaunched one, which starts
+    // braked (inputs start expired) until a fresh command arrives.
+    std::lock_guard<std::mutex> lock(mutex_);
+    dropping_commands_ = true;
+    has_command_ = false;
+    awaiting_answer_ = false;
+    publishers_.clear();
+  }
+  link_state_ = "TORCS died: " + last_torcs_death_ + "; relaunching";
+  ROS_ERROR("torcs_bridge: %s; relaunching it (TORCS log tail: %s)", last_torcs_death_.c_str(),
+            launcher_->logTail(300).c_str());
+  updater_.force_update();
+  return establishLink(true);
+}
+
+void TorcsBridge::reportRecovery() {
+  torcs_down_ = false;
+  outage_wall_s_ = (ros::WallTime::now() - outage_start_).toSec();
+  ROS_WARN(
+      "torcs_bridge: TORCS is back (pid %d), %.2f s (wall) without states since %s: lost the race in "
+      "progress (%llu ticks = %.2f s simulated); the new race starts from the grid, braked until a fresh "
+      "command",
+      static_cast<int>(launcher_->pid()), outage_wall_s_, last_torcs_death_.c_str(),
+      static_cast<unsigned long long>(lost_ticks_), lost_ticks_ * kTickSeconds);
+}
+
 void TorcsBridge::run() {
   if (launcher_) {
     // A launch that fails here is a set-up error (missing track, module, busy port): fail.
@@ -405,8 +501,36 @@ void TorcsBridge::run() {
 
   ScrState state;
   int consecutive_timeouts = 0;
+  double silent_s = 0.0;         // wall time without a state, in receive slices
+  std::uint64_t race_ticks = 0;  // ticks of the race in progress
+  // A TORCS of our own is checked for having died between short receive slices.
+  const double slice =
+      launcher_ ? std::min(params_.receive_timeout, kDeathCheckPeriod) : params_.receive_timeout;
   ros::WallTime next_report = ros::WallTime::now();
+  ros::WallTime brake_since;
+  double brake_from_mps = 0.0;
+  std::uint64_t brake_from_tick = 0;
   while (ros::ok()) {
+    if (master_watch_->lost()) {
+      // roscore is gone and the node will exit: leave the car braked and still, not coasting on
+      // the last command (a stock SCR server keeps applying the last action it got).
+      if (brake_since.isZero()) {
+        brake_since = ros::WallTime::now();
+        brake_from_mps = state.speed_x_mps;
+        brake_from_tick = race_ticks;
+      }
+      const bool still = std::abs(state.speed_x_mps) < kStandstill_mps;
+      if (still || (ros::WallTime::now() - brake_since).toSec() > kMasterLossBrakeLimit || torcs_down_) {
+        ROS_FATAL(
+            "torcs_bridge: roscore gone: braked from %.1f m/s to %.2f m/s in %llu ticks (%.2f s simulated, "
+            "%.2f s "
+            "wall)%s; exiting",
+            brake_from_mps, state.speed_x_mps, static_cast<unsigned long long>(race_ticks - brake_from_tick),
+            (race_ticks - brake_from_tick) * kTickSeconds, (ros::WallTime::now() - brake_since).toSec(),
+            still ? "" : " (not yet at a standstill)");
+        return;
+      }
+    }
     bool restart = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -414,13 +538,19 @@ void TorcsBridge::run() {
     }
     if (restart) performRestart();
 
-    const ScrClient::Event event = client_->receive(state);
+    const ScrClient::Event event = client_->receive(state, slice);
+    const int torcs_pid = launcher_ ? static_cast<int>(launcher_->pid()) : -1;  // forgotten once reaped
     switch (event) {
       case ScrClient::Event::State: {
         consecutive_timeouts = 0;
+        silent_s = 0.0;
+        race_ticks = state.has_tick ? state.tick : race_ticks + 1;
+        last_state_wall_ = ros::WallTime::now();
         link_state_ = "connected";
         const ros::Time stamp = publishState(state);
-        if (params_.synchronous && params_.sync_command_wait > 0 && command_sub_.getNumPublishers() > 0)
+        if (torcs_down_) reportRecovery();
+        if (params_.synchronous && params_.sync_command_wait > 0 && command_sub_.getNumPublishers() > 0 &&
+            !master_watch_->lost())
           waitForAnswer(stamp);
         const ScrAction action = chooseAction(state, stamp);
         client_->sendAction(action);
@@ -437,6 +567,16 @@ void TorcsBridge::run() {
         break;
       }
       case ScrClient::Event::Timeout:
+        if (launcher_ && !launcher_->isRunning()) {
+          if (!recoverFromTorcsDeath(race_ticks, torcs_pid)) return;
+          consecutive_timeouts = 0;
+          silent_s = 0.0;
+          race_ticks = 0;
+          break;
+        }
+        silent_s += slice;
+        if (silent_s + 1e-9 < params_.receive_timeout) break;  // not yet a receive timeout
+        silent_s = 0.0;
         ++consecutive_timeouts;
         link_state_ = "no state for " + std::to_string(consecutive_timeouts * params_.receive_timeout) + " s";
         ROS_WARN_THROTTLE(5.0, "torcs_bridge: %s from %s:%d", link_state_.c_str(),
@@ -445,12 +585,14 @@ void TorcsBridge::run() {
           ++counters_.reconnects;
           if (!establishLink(launcher_ != nullptr)) return;
           consecutive_timeouts = 0;
+          race_ticks = 0;
         }
         break;
       case ScrClient::Event::Restart:
         ROS_INFO("torcs_bridge: the SCR server restarted the race");
         ++counters_.reconnects;
         if (!establishLink(false)) return;
+        race_ticks = 0;
         break;
       case ScrClient::Event::Shutdown:
         ROS_INFO("torcs_bridge: race over (***shutdown***)");
@@ -462,6 +604,7 @@ void TorcsBridge::run() {
         }
         ++counters_.reconnects;
         if (!establishLink(launcher_ != nullptr)) return;
+        race_ticks = 0;
         break;
     }
     const ros::WallTime wall = ros::WallTime::now();
@@ -474,7 +617,13 @@ void TorcsBridge::run() {
 
 void TorcsBridge::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   const auto& s = client_->stats();
-  if (link_state_ == "connected")
+  if (torcs_down_)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
+                 "TORCS died: " + last_torcs_death_ + "; relaunching" +
+                     (link_state_.rfind("TORCS died", 0) == 0 ? "" : " (" + link_state_ + ")"));
+  else if (master_watch_->lost())
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "roscore gone: braking, then exiting");
+  else if (link_state_ == "connected")
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "connected");
   else if (link_state_ == "race over" || link_state_ == "handshake" || link_state_ == "relaunching TORCS" ||
            link_state_ == "launching TORCS")
@@ -483,6 +632,7 @@ void TorcsBridge::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& stat
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, link_state_);
   stat.add("server", client_->config().host + ":" + std::to_string(client_->config().port));
   stat.add("launched by this node", launcher_ ? "yes" : "no");
+  if (launcher_) stat.add("TORCS pid", static_cast<int>(launcher_->pid()));
   stat.add("synchronous", params_.synchronous ? "yes" : "no");
   stat.add("states received", s.states);
   stat.add("receive timeouts", s.timeouts);
@@ -493,6 +643,12 @@ void TorcsBridge::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& stat
   stat.add("reconnects", counters_.reconnects);
   stat.add("relaunches", counters_.relaunches);
   stat.add("restarts", counters_.restarts);
+  stat.add("TORCS deaths", counters_.torcs_deaths);
+  if (!last_torcs_death_.empty()) {
+    stat.add("last TORCS death", last_torcs_death_);
+    stat.add("ticks lost (last TORCS death)", lost_ticks_);
+    stat.add("wall time without states (s, last TORCS death)", outage_wall_s_);
+  }
 }
 
 void TorcsBridge::diagnoseRate(diagnostic_updater::DiagnosticStatusWrapper& stat) {
@@ -528,7 +684,12 @@ void TorcsBridge::diagnoseRate(diagnostic_updater::DiagnosticStatusWrapper& stat
 
 void TorcsBridge::diagnoseCommands(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!has_command_)
+  if (!conflict_.empty())
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
+                 "vehicle/command from more than one publisher (" + conflict_ + "): braking");
+  else if (dropping_commands_)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "TORCS gone: commands dropped");
+  else if (!has_command_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no command yet: braking");
   else if (!command_valid_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "latest command rejected (non-finite): braking");
@@ -547,6 +708,9 @@ void TorcsBridge::diagnoseCommands(diagnostic_updater::DiagnosticStatusWrapper& 
   stat.add("clamped commands", counters_.clamped_commands);
   if (!last_clamp_reason_.empty()) stat.add("last clamp", last_clamp_reason_);
   stat.add("watchdog actions", counters_.watchdog_actions);
+  stat.add("actions braked for a publisher conflict", counters_.conflict_actions);
+  if (!conflict_.empty()) stat.add("conflicting publishers", conflict_);
+  stat.add("commands dropped while TORCS was gone", counters_.dropped_while_down);
   stat.add("answers within sync_command_wait", counters_.answered_in_time);
   stat.add("waits expired", counters_.answer_waits_expired);
 }

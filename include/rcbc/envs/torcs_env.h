@@ -34,6 +34,13 @@
 //   restart, or reset_by_relaunch is set, the relaunch callback (or the env's own
 //   TorcsLauncher, see TorcsEnvConfig::launch) brings up a fresh server first. TORCS races are deterministic:
 //   reset() does not use the RNG.
+// Server failures: when the env's own TORCS (config.launch) dies during a step (checked every
+//   0.1 s while waiting), or any server stays silent for step_timeout_s and a relaunch
+//   callback exists, the episode ends there: that step returns truncated (reward 0, the last
+//   observation; truncated rather than terminated because the MDP did not end: learners
+//   bootstrap from the value), the failure is counted (serverFailures(), lostSteps()) and
+//   logged on stderr, and the next reset() relaunches the server. Without a relaunch
+//   callback a silent server still throws std::runtime_error.
 // Metrics per step: speed (m/s, speedX), steering (applied, after clamping), steering_change
 //   (|delta steering| vs the previous step; 0 on reset), track_position, distance_raced (m),
 //   laps_completed (in this episode), last_lap_time (s of the latest completed lap; 0 before).
@@ -92,6 +99,10 @@ class TorcsEnv : public Env {
   const torcs::ScrClient& client() const { return *client_; }
   int stepsInEpisode() const { return steps_; }
   int relaunches() const { return relaunches_; }
+  // Episodes ended because the server died or went silent, and the steps lost with them (the
+  // one in flight when it happened).
+  int serverFailures() const { return server_failures_; }
+  long long lostSteps() const { return lost_steps_; }
   // The env's own TORCS when config.launch was set, else null.
   torcs::TorcsLauncher* launcher() { return launcher_.get(); }
 
@@ -99,6 +110,8 @@ class TorcsEnv : public Env {
   void startEpisode();
   void relaunchServer(const std::string& why);
   void fill(Step& step) const;
+  // Waits for the answer to an action; false when the server died or stayed silent.
+  bool receiveAfterAction(torcs::ScrClient::Event& event, std::string& failure);
 
   TorcsEnvConfig config_;
   std::unique_ptr<torcs::TorcsLauncher> launcher_;  // declared first: outlives the client
@@ -110,6 +123,8 @@ class TorcsEnv : public Env {
   int steps_ = 0;
   int laps_ = 0;
   int relaunches_ = 0;
+  int server_failures_ = 0;
+  long long lost_steps_ = 0;
   double last_lap_time_ = 0.0;
   double steering_ = 0.0, steering_change_ = 0.0;
 };

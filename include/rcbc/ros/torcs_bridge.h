@@ -13,9 +13,20 @@
 // ever received, when the latest one was non-finite, or when it is older than
 // ~command_timeout. Command age is measured in simulated time (receipt tick to current
 // tick), so the timeout means the same whatever the real-time factor. Non-finite commands
-// are rejected and counted; out-of-range ones are clamped and counted.
+// are rejected and counted; out-of-range ones are clamped and counted. Commands from two
+// publishers (two callerids heard within ~command_timeout of simulated time or 0.5 s of wall
+// time, whichever is longer) are a conflict: the car brakes and /diagnostics names both,
+// until only one publisher is left.
+// Faults around the bridge:
+//   - TORCS (launched here) dies: noticed within ~0.1 s, ERROR on /diagnostics naming how it
+//     ended, commands received while it is gone are dropped, TORCS is relaunched and the new
+//     race starts braked until a fresh command; the lost ticks and wall time are logged.
+//   - roscore goes away (MasterWatch): the car is braked to a standstill, then run() returns
+//     and masterLost() is true (the node exits with MasterWatch::kExitCode).
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -35,6 +46,8 @@ class TorcsLauncher;
 }
 
 namespace rcbc_ros {
+
+class MasterWatch;
 
 // Every parameter of the node, read once at start (see readTorcsBridgeParameters).
 struct TorcsBridgeParameters {
@@ -91,6 +104,8 @@ class TorcsBridge {
   void run();
 
   const TorcsBridgeParameters& parameters() const { return params_; }
+  // True when run() returned because roscore went away.
+  bool masterLost() const;
 
  private:
   struct Counters {
@@ -104,9 +119,12 @@ class TorcsBridge {
     std::uint64_t reconnects = 0;
     std::uint64_t relaunches = 0;
     std::uint64_t restarts = 0;
+    std::uint64_t torcs_deaths = 0;        // torcs-bin ended while the race ran
+    std::uint64_t dropped_while_down = 0;  // commands received while TORCS was gone
+    std::uint64_t conflict_actions = 0;    // actions braked because two publishers commanded
   };
 
-  void commandCallback(const rcbc::VehicleCommand::ConstPtr& msg);
+  void commandCallback(const ros::MessageEvent<rcbc::VehicleCommand const>& event);
   bool restartCallback(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
 
   // Brings the link up (launching or relaunching TORCS when this node owns it). Returns
@@ -120,6 +138,10 @@ class TorcsBridge {
   rcbc::torcs::ScrAction chooseAction(const rcbc::torcs::ScrState& state, const ros::Time& now);
   void paceRealTime(const ros::Time& sim_now);
   void performRestart();
+  // torcs-bin ended on its own: report, drop commands, relaunch. False when ros::ok() ended first.
+  bool recoverFromTorcsDeath(std::uint64_t race_ticks, int pid);
+  // Logs the outage once the relaunched TORCS sends its first state.
+  void reportRecovery();
   void diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void diagnoseRate(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void diagnoseCommands(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -134,6 +156,7 @@ class TorcsBridge {
 
   std::unique_ptr<rcbc::torcs::TorcsLauncher> launcher_;
   std::unique_ptr<rcbc::torcs::ScrClient> client_;
+  std::unique_ptr<MasterWatch> master_watch_;
 
   // Simulated time: tick x 20 ms plus an offset that keeps /clock monotonic across restarts
   // (ticks start from 0 again in a new race).
@@ -145,6 +168,13 @@ class TorcsBridge {
   int gear_ = 1;  // gear engaged by the automatic gearbox
   std::uint64_t last_shift_tick_ = 0;
   std::string link_state_ = "not connected";
+  // TORCS deaths (run thread only).
+  bool torcs_down_ = false;        // from the death until the relaunched TORCS's first state
+  std::string last_torcs_death_;   // what happened, for /diagnostics and the log
+  std::uint64_t lost_ticks_ = 0;   // ticks of the race in progress at the last death
+  double outage_wall_s_ = 0.0;     // wall time without states at the last death
+  ros::WallTime last_state_wall_;  // when the last state arrived
+  ros::WallTime outage_start_;     // the last state before the death
   ros::WallTime pace_wall_start_;
   double pace_sim_start_ = -1.0;
 
@@ -154,7 +184,11 @@ class TorcsBridge {
   rcbc::torcs::ScrAction command_action_;  // the latest command, checked
   bool has_command_ = false;               // a command has been received at all
   bool command_valid_ = false;             // the latest command was finite
-  double command_receipt_sim_s_ = 0.0;     // simulated time when it was received
+  bool dropping_commands_ = false;         // TORCS is gone: commands are dropped
+  // Publisher (callerid) -> simulated and wall time of its latest command (two at once: conflict).
+  std::map<std::string, std::pair<double, ros::WallTime>> publishers_;
+  std::string conflict_;                // the conflicting publishers while the conflict lasts, else ""
+  double command_receipt_sim_s_ = 0.0;  // simulated time when it was received
   ros::WallTime command_receipt_wall_;
   double published_sim_s_ = -1.0;  // sim time of the last published state
   ros::Time awaited_stamp_;        // stamp of the state waiting for its answer

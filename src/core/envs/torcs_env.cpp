@@ -1,7 +1,11 @@
 #include "rcbc/envs/torcs_env.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -13,6 +17,8 @@ constexpr double kTrackScale_m = 200.0;
 constexpr double kSpeedScale_mps = 300.0 / 3.6;  // gym_torcs divides km/h by 300
 constexpr double kWheelSpinScale_rad_s = 100.0;
 constexpr double kRpmScale = 10000.0;
+// The env's own TORCS is checked for having died this often while a step waits (s).
+constexpr double kDeathCheckPeriod_s = 0.1;
 
 enum Metric {
   kSpeed,
@@ -102,6 +108,8 @@ void TorcsEnv::relaunchServer(const std::string& why) {
 }
 
 void TorcsEnv::startEpisode() {
+  // Died between episodes (or during the last one): only a relaunch helps.
+  if (launcher_ && ever_connected_ && !launcher_->isRunning()) server_gone_ = true;
   if (!ever_connected_) {
     ever_connected_ = true;
   } else if (server_gone_) {
@@ -119,6 +127,42 @@ void TorcsEnv::startEpisode() {
     throw std::runtime_error(std::string("TorcsEnv: expected the first state from ") + config_.client.host +
                              ":" + std::to_string(config_.client.port) + " after the handshake, got " +
                              torcs::toString(event));
+}
+
+bool TorcsEnv::receiveAfterAction(torcs::ScrClient::Event& event, std::string& failure) {
+  const std::string where = config_.client.host + ":" + std::to_string(config_.client.port);
+  if (!launcher_) {
+    event = client_->receive(state_, config_.step_timeout_s);
+    if (event != torcs::ScrClient::Event::Timeout) return true;
+    failure = "no state from the SCR server at " + where + " within " +
+              std::to_string(config_.step_timeout_s) + " s of an action (TORCS stuck or gone?)";
+    return false;
+  }
+  // Our own TORCS: wait in short slices and look at the process in between, so a killed
+  // torcs-bin is noticed at once instead of after step_timeout_s.
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(config_.step_timeout_s);
+  while (true) {
+    const double left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+    event = client_->receive(state_, std::clamp(left, 0.0, kDeathCheckPeriod_s));
+    if (event != torcs::ScrClient::Event::Timeout) return true;
+    const pid_t pid = launcher_->pid();  // isRunning() forgets it once the process is reaped
+    if (!launcher_->isRunning()) {
+      const torcs::TorcsExit& e = launcher_->lastExit();
+      failure = "TORCS (torcs-bin, pid " + std::to_string(pid) + ") " +
+                (e.signaled
+                     ? "was killed by signal " + std::to_string(e.signal) + " (" + ::strsignal(e.signal) + ")"
+                 : e.exited ? "exited with status " + std::to_string(e.code)
+                            : std::string("ended")) +
+                " during a step";
+      return false;
+    }
+    if (left <= 0.0) {
+      failure = "no state from our TORCS at " + where + " within " + std::to_string(config_.step_timeout_s) +
+                " s of an action (torcs-bin runs but is stuck)";
+      return false;
+    }
+  }
 }
 
 void TorcsEnv::reset(Rng& /*rng*/, Step& step) {
@@ -174,15 +218,29 @@ void TorcsEnv::step(const Eigen::VectorXd& action, Step& step) {
   const double prev_damage = state_.damage;
   const double prev_lap_time = state_.current_lap_time_s;
   client_->sendAction(action_);
-  auto event = client_->receive(state_, config_.step_timeout_s);
+  torcs::ScrClient::Event event;
+  std::string failure;
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool answered = receiveAfterAction(event, failure);
   step.reward = 0.0;
   step.terminated = step.truncated = step.diverged = false;
   step.discrete_state = -1;
-  if (event == torcs::ScrClient::Event::Timeout)
-    throw std::runtime_error("TorcsEnv: no state from the SCR server at " + config_.client.host + ":" +
-                             std::to_string(config_.client.port) + " within " +
-                             std::to_string(config_.step_timeout_s) +
-                             " s of an action (TORCS stuck or gone?)");
+  if (!answered) {
+    if (!config_.relaunch) throw std::runtime_error("TorcsEnv: " + failure);
+    // The episode ends here, observed from the last state; reset() relaunches the server.
+    ++server_failures_;
+    ++lost_steps_;
+    server_gone_ = true;
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr,
+                 "TorcsEnv: %s; noticed after %.2f s: the episode ends at step %d (truncated), the step in "
+                 "flight is lost; the next reset relaunches TORCS (server failures so far: %d, lost steps: "
+                 "%lld)\n",
+                 failure.c_str(), waited, steps_, server_failures_, lost_steps_);
+    step.truncated = true;
+    fill(step);
+    return;
+  }
   if (event != torcs::ScrClient::Event::State) {
     // The server ended (shutdown) or restarted the race by itself: the episode stops here,
     // observed from the last state we have.
