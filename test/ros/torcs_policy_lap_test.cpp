@@ -10,7 +10,6 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
-#include <rcbc/PolicyStatus.h>
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
@@ -19,10 +18,34 @@ namespace {
 TEST(TorcsPolicyLap, CompletesALapOnTheTrack) {
   ros::NodeHandle nh;
   std::mutex m;
-  std::uint64_t states = 0, off_track = 0, commands = 0;
+  std::uint64_t states = 0, off_track = 0;
   double max_abs_position = 0.0, lap_time = 0.0, lap_distance = 0.0, damage = 0.0, sim_time = 0.0;
   double speed_sum = 0.0;
   std::atomic<bool> lap_done{false};
+  double lap_end = 1e9;  // stamp at which the lap was seen complete
+  // What the car got each tick: the policy's command, or the watchdog's safe action (brake 1,
+  // throttle 0, wheel centred) before the bridge is connected to the policy (the race starts
+  // once the states have their subscribers) or when an answer came too late.
+  double drive_start = -1.0;  // stamp of the first policy action applied
+  std::uint64_t policy_ticks = 0, held_ticks = 0;
+  auto applied_sub = nh.subscribe<rcbc::VehicleCommand>(
+      "vehicle/applied_command", 100000,
+      [&](const rcbc::VehicleCommand::ConstPtr& c) {
+        std::lock_guard<std::mutex> lock(m);
+        const double t = c->header.stamp.toSec();
+        if (t > lap_end) return;
+        const bool safe = c->throttle == 0.0 && c->brake == 1.0 && c->steering == 0.0;
+        if (!safe && drive_start < 0) drive_start = t;
+        if (drive_start >= 0) ++(safe ? held_ticks : policy_ticks);
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+
+  // Connected to the bridge before the states are subscribed: the race starts only then
+  // (wait_for_subscribers 2: policy_node and this test), so no applied action is missed.
+  const ros::WallTime connect_by = ros::WallTime::now() + ros::WallDuration(30.0);
+  while (applied_sub.getNumPublishers() == 0 && ros::ok() && ros::WallTime::now() < connect_by)
+    ros::WallDuration(0.01).sleep();
+  ASSERT_GT(applied_sub.getNumPublishers(), 0u) << "the bridge does not publish vehicle/applied_command";
   auto sub = nh.subscribe<rcbc::VehicleState>(
       "vehicle/state", 100000,
       [&](const rcbc::VehicleState::ConstPtr& s) {
@@ -37,19 +60,11 @@ TEST(TorcsPolicyLap, CompletesALapOnTheTrack) {
         if (s->last_lap_time > 0) {
           lap_time = s->last_lap_time;
           lap_distance = s->distance_raced;
+          lap_end = s->header.stamp.toSec();
           lap_done = true;
         }
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  // The policy is the only publisher of vehicle/command.
-  auto cmd_sub = nh.subscribe<rcbc::VehicleCommand>(
-      "vehicle/command", 100000,
-      [&](const rcbc::VehicleCommand::ConstPtr&) {
-        std::lock_guard<std::mutex> lock(m);
-        ++commands;
-      },
-      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-
   // A lap of g-track-1 at the expert's pace takes ~125 s of simulated time; 300 s means lost.
   const double sim_limit = 300.0;
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(50.0);
@@ -59,21 +74,27 @@ TEST(TorcsPolicyLap, CompletesALapOnTheTrack) {
   };
   while (waiting() && ros::ok() && ros::WallTime::now() < give_up) ros::WallDuration(0.05).sleep();
   std::lock_guard<std::mutex> lock(m);
-  ASSERT_TRUE(lap_done) << "no lap within " << sim_time << " s of simulated time (" << states << " states, "
-                        << commands << " policy commands, max |track_position| " << max_abs_position << ")";
+  ASSERT_TRUE(lap_done) << "no lap within " << sim_time << " s of simulated time (" << states
+                        << " states, policy driving from " << drive_start << " s, max |track_position| "
+                        << max_abs_position << ")";
+  ASSERT_GE(drive_start, 0.0) << "no policy action reached the car";
   const double mean_speed = speed_sum / static_cast<double>(states);
+  // TORCS times the lap from the race start; the car may have been held at the grid until
+  // the bridge connected to policy_node.
+  const double driven = lap_time - drive_start;
   std::printf(
-      "policy lap %.2f s, %.0f m raced, mean speed %.1f m/s, max |track_position| %.3f, damage %.0f, "
-      "%llu states, %llu policy commands\n",
-      lap_time, lap_distance, mean_speed, max_abs_position, damage, static_cast<unsigned long long>(states),
-      static_cast<unsigned long long>(commands));
+      "policy lap %.2f s (policy driving from %.2f s: %.2f s), %.0f m raced, mean speed %.1f m/s, max "
+      "|track_position| %.3f, damage %.0f; %llu ticks of policy actions, %llu held by the watchdog\n",
+      lap_time, drive_start, driven, lap_distance, mean_speed, max_abs_position, damage,
+      static_cast<unsigned long long>(policy_ticks), static_cast<unsigned long long>(held_ticks));
   RecordProperty("lap_time_s", std::to_string(lap_time));
   EXPECT_EQ(off_track, 0u) << "the policy left the track (max |track_position| " << max_abs_position << ")";
   EXPECT_EQ(damage, 0.0) << "the policy hit something";
   EXPECT_GT(lap_distance, 2000.0) << "g-track-1 is 2057 m long";
-  EXPECT_LT(lap_time, 200.0);
-  // The policy drove: (nearly) every state was answered by it.
-  EXPECT_GE(commands, states * 9 / 10);
+  EXPECT_LT(driven, 200.0) << "the expert it imitates laps in ~126 s";
+  // The policy drove the lap: once it took over, (nearly) every tick carried its action.
+  EXPECT_GT(policy_ticks, 5000u);
+  EXPECT_LE(held_ticks, policy_ticks / 20) << "the watchdog held the car for " << held_ticks << " ticks";
 }
 
 }  // namespace
