@@ -1,5 +1,7 @@
 #include "rcbc/envs/torcs_env.h"
 
+#include "rcbc/envs/torcs_reward.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -256,15 +258,10 @@ void TorcsEnv::step(const Eigen::VectorXd& action, Step& step) {
     last_lap_time_ = state_.last_lap_time_s;
   }
 
-  const double v = state_.speed_x_mps;
-  const double c = std::cos(state_.angle_rad);
-  step.reward = v * c - std::fabs(v * std::sin(state_.angle_rad)) - v * std::fabs(state_.track_position);
-  if (state_.damage > prev_damage) step.reward = -1.0;
-
-  const bool off_track = std::fabs(state_.track_position) > 1.0;
-  const bool backwards = c < 0.0;
-  const bool no_progress = steps_ > config_.no_progress_grace_steps && v * c < config_.min_progress_mps;
-  step.terminated = off_track || backwards || no_progress;
+  // One home for the reward and the end rules (torcs_reward.h): recorded drives are scored alike.
+  step.reward = torcsReward(state_, prev_damage);
+  step.terminated =
+      torcsTermination(state_, steps_, config_.no_progress_grace_steps, config_.min_progress_mps).any();
   step.truncated = !step.terminated && ((config_.max_steps > 0 && steps_ >= config_.max_steps) ||
                                         (config_.max_laps > 0 && laps_ >= config_.max_laps));
   fill(step);
