@@ -11,7 +11,8 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh, private_nh("~");
   // roscore gone: shut down, exit with MasterWatch::kExitCode (roslaunch respawn restarts the node).
   rcbc_ros::MasterWatch master_watch("policy",
-                                     "no more commands (the bridge's watchdog brakes the car); exiting");
+                                     "no more commands (the bridge's watchdog brakes the car); exiting "
+                                     "(roslaunch respawn restarts the node once a roscore is back)");
   try {
     rcbc_ros::PolicyNode node(nh, private_nh);
     ros::spin();

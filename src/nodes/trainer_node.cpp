@@ -1,6 +1,7 @@
 // trainer_node: trains RCBC or a baseline from demonstration bags (see rcbc/ros/trainer_node.h).
 #include <ros/ros.h>
 
+#include "rcbc/ros/master_watch.h"
 #include "rcbc/ros/trainer_node.h"
 
 int main(int argc, char** argv) {
@@ -10,6 +11,10 @@ int main(int argc, char** argv) {
   // Held outside the try: when the last NodeHandle goes, roscpp shuts down (and rosconsole
   // with it), which would swallow the ROS_FATAL explaining why the node stopped.
   ros::NodeHandle nh, private_nh("~");
+  // roscore gone: finish the iteration, save, exit 3 (not respawned: resume from the checkpoint).
+  rcbc_ros::MasterWatch master_watch("trainer",
+                                     "saving a checkpoint after the iteration in progress, then exiting (not "
+                                     "respawned: resume from it with ~init_mode resume)");
   try {
     rcbc_ros::TrainerNode node(nh, private_nh);
     node.run();
@@ -18,5 +23,5 @@ int main(int argc, char** argv) {
     return 1;
   }
   ros::shutdown();
-  return 0;
+  return master_watch.exitCode();
 }

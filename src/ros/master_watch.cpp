@@ -51,8 +51,7 @@ MasterWatch::MasterWatch(std::string node, std::string what_next, std::function<
     std::ostringstream os;
     os << w.node << ": roscore at " << ros::master::getURI() << " is gone (" << w.failed
        << " failed checks over " << (ros::WallTime::now() - w.first_failure).toSec() + w.period_s << " s); "
-       << w.what_next << ", exit status " << kExitCode
-       << " (roslaunch respawn restarts the node once a roscore is back)";
+       << w.what_next << " with exit status " << kExitCode;
     {
       std::lock_guard<std::mutex> lock(w.mutex);
       w.message = os.str();

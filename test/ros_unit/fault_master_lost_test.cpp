@@ -1,7 +1,8 @@
-// roscore goes away (kill -9 of rosmaster) while the expert drives TORCS through the bridge:
-// every node notices within about a second, the bridge brakes the car to a standstill, and
-// each node exits with MasterWatch::kExitCode and a message naming the lost master, so that
-// roslaunch `respawn` can restart it. The test starts its own rosmaster on a free port (a
+// roscore goes away (kill -9 of rosmaster) while the expert drives TORCS through the bridge
+// and a trainer trains (Grid-World): every node notices within about a second, the bridge
+// brakes the car to a standstill, the trainer saves a checkpoint, and each node exits with
+// MasterWatch::kExitCode and a message naming the lost master, so that roslaunch `respawn`
+// can restart it. The test starts its own rosmaster on a free port (a
 // rostest cannot: killing its master would end the test harness too).
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -24,6 +25,7 @@
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
 
+#include <rcbc/TrainingStatus.h>
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
@@ -109,8 +111,9 @@ struct Child {
 
 TEST(FaultMasterLost, NodesExitNonZeroAndTheBridgeBrakes) {
   const std::string bridge_exe = findProgram("torcs_bridge_node"),
-                    expert_exe = findProgram("expert_driver_node"), policy_exe = findProgram("policy_node");
-  ASSERT_FALSE(bridge_exe.empty() || expert_exe.empty() || policy_exe.empty())
+                    expert_exe = findProgram("expert_driver_node"), policy_exe = findProgram("policy_node"),
+                    trainer_exe = findProgram("trainer_node");
+  ASSERT_FALSE(bridge_exe.empty() || expert_exe.empty() || policy_exe.empty() || trainer_exe.empty())
       << "torcs_bridge_node, expert_driver_node or policy_node not found next to the test or in "
          "$CMAKE_PREFIX_PATH/lib/rcbc (build the workspace and source devel/setup.bash)";
   const int port = freeTcpPort();
@@ -122,7 +125,7 @@ TEST(FaultMasterLost, NodesExitNonZeroAndTheBridgeBrakes) {
   ::setenv("ROS_LOG_DIR", dir.c_str(), 1);
   ::setenv("ROS_HOSTNAME", "127.0.0.1", 1);
 
-  Child master, bridge, expert, policy;
+  Child master, bridge, expert, policy, trainer;
   master.start({"/usr/bin/python3", "/usr/bin/rosmaster", "--core", "-p", std::to_string(port)},
                (dir / "master.log").string());
   int argc = 1;
@@ -141,6 +144,11 @@ TEST(FaultMasterLost, NodesExitNonZeroAndTheBridgeBrakes) {
   ros::param::set("/policy/policy", checkpoint);
   ros::param::set("/policy/command_topic", "policy/unused_command");  // the expert drives
   ros::param::set("/policy/checkpoint_topic", "");
+  ros::param::set("/trainer/env", "gridworld");
+  ros::param::set("/trainer/iterations", 0);  // until stopped
+  ros::param::set("/trainer/checkpoint_every", 0);
+  ros::param::set("/trainer/checkpoint_dir", (dir / "checkpoints").string());
+  fs::create_directories(dir / "checkpoints");
 
   std::mutex m;
   double max_speed = 0.0, last_speed = -1.0;
@@ -173,28 +181,36 @@ TEST(FaultMasterLost, NodesExitNonZeroAndTheBridgeBrakes) {
               torcs_pid = std::atoi(kv.value.c_str());
             }
       });
+  std::uint32_t trainer_iterations = 0;
+  auto status_sub =
+      nh.subscribe<rcbc::TrainingStatus>("/trainer/status", 10, [&](const rcbc::TrainingStatus::ConstPtr& s) {
+        std::lock_guard<std::mutex> lock(m);
+        trainer_iterations = s->iteration;
+      });
   ros::AsyncSpinner spinner(2);
   spinner.start();
 
   bridge.start({bridge_exe, "__name:=torcs_bridge"}, (dir / "bridge.log").string());
   expert.start({expert_exe, "__name:=expert_driver"}, (dir / "expert.log").string());
   policy.start({policy_exe, "__name:=policy"}, (dir / "policy.log").string());
+  trainer.start({trainer_exe, "__name:=trainer"}, (dir / "trainer.log").string());
   auto cleanup = [&] {
-    for (Child* c : {&bridge, &expert, &policy, &master}) c->stop();
+    for (Child* c : {&bridge, &expert, &policy, &trainer, &master}) c->stop();
   };
 
   // Drive up to speed.
   const ros::WallTime drive_by = ros::WallTime::now() + ros::WallDuration(60.0);
   auto fast = [&] {
     std::lock_guard<std::mutex> lock(m);
-    return max_speed > 12.0 && torcs_pid > 0;
+    return max_speed > 12.0 && torcs_pid > 0 && trainer_iterations >= 3;
   };
   while (!fast() && ros::WallTime::now() < drive_by && !bridge.poll()) ros::WallDuration(0.05).sleep();
   if (!fast()) {
     cleanup();
-    FAIL() << "the car never reached 12 m/s (max " << max_speed << ")\nbridge:\n"
+    FAIL() << "the car never reached 12 m/s (max " << max_speed << ") or the trainer did not train\nbridge:\n"
            << bridge.output() << "\nexpert:\n"
-           << expert.output();
+           << expert.output() << "\ntrainer:\n"
+           << trainer.output();
   }
 
   // roscore goes away.
@@ -207,13 +223,13 @@ TEST(FaultMasterLost, NodesExitNonZeroAndTheBridgeBrakes) {
   master.exited = true;
 
   const ros::WallTime exit_by = ros::WallTime::now() + ros::WallDuration(20.0);
-  while (!(bridge.poll() & expert.poll() & policy.poll()) && ros::WallTime::now() < exit_by)
+  while (!(bridge.poll() & expert.poll() & policy.poll() & trainer.poll()) && ros::WallTime::now() < exit_by)
     ros::WallDuration(0.01).sleep();
   cleanup();
   spinner.stop();
 
   const std::string lost = "roscore at " + uri + " is gone";
-  for (Child* c : {&bridge, &expert, &policy}) {
+  for (Child* c : {&bridge, &expert, &policy, &trainer}) {
     const std::string out = c->output();
     EXPECT_TRUE(c->exited) << c->log << " did not exit within 20 s of the master's death:\n" << out;
     EXPECT_EQ(c->exitCode(), rcbc_ros::MasterWatch::kExitCode) << c->log << ":\n" << out;
@@ -225,6 +241,9 @@ TEST(FaultMasterLost, NodesExitNonZeroAndTheBridgeBrakes) {
   // Nodes that only spin notice within about a second (checks every 0.25 s, 2 failures).
   EXPECT_LT((expert.exit_time - kill_time).toSec(), 2.0);
   EXPECT_LT((policy.exit_time - kill_time).toSec(), 2.0);
+  EXPECT_LT((trainer.exit_time - kill_time).toSec(), 3.0);
+  // The trainer saved its work on the way out (it is not respawned: a new run resumes from it).
+  EXPECT_TRUE(fs::exists(dir / "checkpoints" / "ppo_gridworld.ckpt")) << trainer.output();
   const std::string bridge_out = bridge.output();
   EXPECT_NE(bridge_out.find("braked from"), std::string::npos) << bridge_out;
 
@@ -246,6 +265,7 @@ TEST(FaultMasterLost, NodesExitNonZeroAndTheBridgeBrakes) {
   EXPECT_NE(::kill(torcs_pid, 0), 0) << "torcs-bin (pid " << torcs_pid << ") outlived the bridge";
   std::error_code ec;
   fs::remove_all(policyTestDir(), ec);
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir, ec);  // else the nodes' logs stay for a look
 }
 
 }  // namespace
