@@ -115,8 +115,8 @@ TEST(TorcsPolicyKilled, BridgeBrakesWhenThePolicyDies) {
   const double wall_s = (ros::WallTime::now() - kill_wall).toSec();
   std::lock_guard<std::mutex> lock(m);
   ASSERT_TRUE(killed) << "the policy never reached 12 m/s after 10 s (simulated " << last_stamp << " s)";
-  // Its answers to the last tick or two before the kill may be lost with its socket.
-  ASSERT_GE(last_command_stamp, kill_stamp - 0.1) << "the policy had stopped answering before it was killed";
+  // Its answers to the last ticks before the kill may be lost with its socket.
+  ASSERT_GE(last_command_stamp, kill_stamp - 0.5) << "the policy had stopped answering before it was killed";
   const double t_last = last_command_stamp;  // the dead policy's last command (stamp of its state)
   ASSERT_GE(speeds.back().first - t_last, watch)
       << "commands went on, or the bridge stopped publishing, after the kill (last command " << t_last

@@ -18,7 +18,7 @@ namespace {
 TEST(TorcsPolicyLap, CompletesALapOnTheTrack) {
   ros::NodeHandle nh;
   std::mutex m;
-  std::uint64_t states = 0, off_track = 0;
+  std::uint64_t states = 0, off_track = 0, first_tick = 0, last_tick = 0;
   double max_abs_position = 0.0, lap_time = 0.0, lap_distance = 0.0, damage = 0.0, sim_time = 0.0;
   double speed_sum = 0.0;
   std::atomic<bool> lap_done{false};
@@ -51,6 +51,8 @@ TEST(TorcsPolicyLap, CompletesALapOnTheTrack) {
       [&](const rcbc::VehicleState::ConstPtr& s) {
         std::lock_guard<std::mutex> lock(m);
         if (lap_done) return;
+        if (states == 0) first_tick = s->tick;
+        last_tick = s->tick;
         ++states;
         sim_time = s->header.stamp.toSec();
         speed_sum += s->speed_x;
@@ -67,7 +69,7 @@ TEST(TorcsPolicyLap, CompletesALapOnTheTrack) {
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   // A lap of g-track-1 at the expert's pace takes ~125 s of simulated time; 300 s means lost.
   const double sim_limit = 300.0;
-  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(50.0);
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(45.0);
   auto waiting = [&] {
     std::lock_guard<std::mutex> lock(m);
     return !lap_done && sim_time < sim_limit;
@@ -92,9 +94,17 @@ TEST(TorcsPolicyLap, CompletesALapOnTheTrack) {
   EXPECT_EQ(damage, 0.0) << "the policy hit something";
   EXPECT_GT(lap_distance, 2000.0) << "g-track-1 is 2057 m long";
   EXPECT_LT(driven, 200.0) << "the expert it imitates laps in ~126 s";
-  // The policy drove the lap: once it took over, (nearly) every tick carried its action.
-  EXPECT_GT(policy_ticks, 5000u);
-  EXPECT_LE(held_ticks, policy_ticks / 20) << "the watchdog held the car for " << held_ticks << " ticks";
+  // Every tick seen (or nearly: what the judgement rests on).
+  const std::uint64_t ticks = last_tick - first_tick + 1;
+  std::printf("%llu of %llu states received\n", static_cast<unsigned long long>(states),
+              static_cast<unsigned long long>(ticks));
+  EXPECT_GE(states, ticks * 99 / 100) << "states were lost";
+  // (TORCS's lap timer also counts the seconds before the first tick; the ticks are stamped.)
+  EXPECT_GE(static_cast<double>(policy_ticks + held_ticks), 0.99 * (lap_end - drive_start) / 0.02)
+      << "applied actions were lost";
+  // The policy drove the lap: once it took over, (nearly) every applied action was its own.
+  EXPECT_LE(held_ticks, (policy_ticks + held_ticks) / 20)
+      << "the watchdog held the car for " << held_ticks << " ticks";
 }
 
 }  // namespace
