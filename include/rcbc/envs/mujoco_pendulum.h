@@ -6,8 +6,11 @@
 // target; the target only enters the metrics "cart_x" and "distance_to_target".
 //
 // Divergence: MuJoCo 2.2 silently resets mjData when qpos/qvel/qacc blow up (warnings
-// BADQPOS/BADQVEL/BADQACC). Each env checks those counters after every mj_step and ends the
-// episode with Step::diverged = terminated = true (counted by divergenceCount()).
+// BADQPOS/BADQVEL/BADQACC). Each env checks those counters after every mj_step, and the
+// observation and reward for non-finite values (MuJoCo checks only at the start of a step), and
+// ends the episode with Step::diverged = terminated = true (counted by divergenceCount()). A
+// diverged step has reward 0 and the (finite) observation of the reset state, so no NaN or
+// infinity reaches a learner.
 #include <Eigen/Core>
 #include <memory>
 #include <string>

@@ -224,8 +224,19 @@ void MujocoPendulumEnv::step(const Eigen::VectorXd& action, Step& step) {
   step.observation.resize(observationSize());
   writeObservation(step.observation);
   step.reward = reward();
+  // MuJoCo checks qpos/qvel/qacc only at the start of each mj_step (and integrates on from its
+  // own reset), so the last substep can still leave non-finite values: the same failure.
+  diverged = diverged || !step.observation.allFinite() || !std::isfinite(step.reward);
+  if (diverged) {
+    // Nothing of a failed simulation reaches the learner: the episode ends with reward 0 (no
+    // gain from breaking the simulator) at the finite reset state.
+    resetData();
+    mj_forward(m_, d_);
+    writeObservation(step.observation);
+    step.reward = 0.0;
+  }
   step.diverged = diverged;
-  step.terminated = diverged || !step.observation.allFinite() || reachedTerminal(step.observation);
+  step.terminated = diverged || reachedTerminal(step.observation);
   step.truncated = elapsed_ >= max_episode_steps_;
   step.discrete_state = -1;
   writeMetrics(step);
