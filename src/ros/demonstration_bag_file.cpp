@@ -23,6 +23,12 @@ void openDemonstrationBag(rosbag::Bag& bag, const std::string& path) {
   }
 }
 
+std::vector<std::string> demonstrationTopicForms(const std::string& topic) {
+  if (topic.empty()) return {topic};
+  if (topic[0] == '/') return {topic, topic.substr(1)};
+  return {topic, "/" + topic};
+}
+
 std::string corruptDemonstrationBagMessage(const std::string& path, const std::string& what) {
   return "demonstration bag " + path + ": corrupt (" + what + "); try `rosbag reindex " + path +
          "` or record it again";

@@ -32,7 +32,7 @@ rcbc::data::DemonstrationDataset readTransitionBag(const std::string& path, cons
   openDemonstrationBag(bag, path);
   rcbc::data::DemonstrationDataset dataset;
   try {
-    rosbag::View view(bag, rosbag::TopicQuery(topic));
+    rosbag::View view(bag, rosbag::TopicQuery(demonstrationTopicForms(topic)));
     if (view.size() == 0) {
       throw std::runtime_error("demonstration bag " + path + ": no messages on topic '" + topic + "'");
     }

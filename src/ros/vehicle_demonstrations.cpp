@@ -21,13 +21,6 @@ namespace rcbc_ros {
 
 namespace {
 
-// rosbag stores resolved names ("/vehicle/state"); accept the relative form too.
-std::vector<std::string> topicForms(const std::string& topic) {
-  if (topic.empty()) return {topic};
-  if (topic[0] == '/') return {topic, topic.substr(1)};
-  return {topic, "/" + topic};
-}
-
 bool sameTopic(const std::string& a, const std::string& b) {
   auto strip = [](const std::string& s) { return !s.empty() && s[0] == '/' ? s.substr(1) : s; };
   return strip(a) == strip(b);
@@ -98,8 +91,8 @@ rcbc::data::DemonstrationDataset readVehicleBag(const std::string& path, const V
   std::vector<TimedState> states;
   std::vector<TimedCommand> commands;
   try {
-    std::vector<std::string> topics = topicForms(options.state_topic);
-    for (const auto& t : topicForms(options.command_topic)) topics.push_back(t);
+    std::vector<std::string> topics = demonstrationTopicForms(options.state_topic);
+    for (const auto& t : demonstrationTopicForms(options.command_topic)) topics.push_back(t);
     rosbag::View view(bag, rosbag::TopicQuery(topics));
     int order = 0;
     for (const rosbag::MessageInstance& m : view) {

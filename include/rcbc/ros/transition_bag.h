@@ -16,10 +16,11 @@ struct BagReadReport {
   std::string first_skip_reason;
 };
 
-// Reads every Transition on `topic`. Throws std::runtime_error naming the file for a missing,
-// corrupt or unindexed bag (with the `rosbag reindex` hint), a bag without that topic, or a
-// topic of another type. Messages whose sizes disagree with the first message, or that hold
-// non-finite numbers, are skipped and counted in the report.
+// Reads every Transition on `topic` (recorded as "/demonstration" by rosbag record or as
+// "demonstration" by Bag::write: either form matches). Throws std::runtime_error naming the file for a
+// missing, corrupt or unindexed bag (with the `rosbag reindex` hint), a bag without that topic, or a topic of
+// another type. Messages whose sizes disagree with the first message, or that hold non-finite numbers, are
+// skipped and counted in the report.
 rcbc::data::DemonstrationDataset readTransitionBag(const std::string& path,
                                                    const std::string& topic = kDefaultTransitionTopic,
                                                    BagReadReport* report = nullptr);
