@@ -255,6 +255,15 @@ bool PolicyNode::setAlphaCallback(rcbc::SetAlpha::Request& req, rcbc::SetAlpha::
       alphas.push_back(entry->trained_alpha);
       if (!best || std::abs(entry->trained_alpha - a) < std::abs(best->trained_alpha - a)) best = entry;
     }
+    const auto [lo, hi] = std::minmax_element(alphas.begin(), alphas.end());
+    if (a < *lo || a > *hi) {
+      // Beyond the library the nearest entry is not what was asked for: refuse, as for an
+      // alpha-conditioned policy outside its trained alphas.
+      res.message = "alpha " + num(a) + " is outside the alphas of ~policy_library (" + list(alphas) +
+                    "); alpha stays " + num(alpha_);
+      ROS_WARN("policy: set_alpha refused: %s", res.message.c_str());
+      return true;
+    }
     alpha_ = best->trained_alpha;
     activate(best);
     res.success = true;
