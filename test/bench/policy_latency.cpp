@@ -13,8 +13,11 @@
 // subscribes vehicle/command with it; --no-nodelay drops it on the command leg to show what
 // Nagle's algorithm costs). Prints p50/p90/p99/p99.9/max of the round trip over N messages
 // (default 20,000, after 1,000 warm-up messages), the inference time per call timed here
-// around Policy::actDeterministic (the call policy_node times), and the mean and max
-// inference_time_us that policy_node reported on ~status during the run.
+// around Policy::actDeterministic (the call policy_node times; each call, and the best of 10
+// batches timed as a whole), and the mean and max inference_time_us that policy_node reported
+// on ~status during the run. On a shared machine the tail of the round trip is the scheduler's:
+// a round trip is four thread hand-offs (roscpp's receive thread -> the spinning thread, in
+// policy_node and here), each waiting for a core.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -188,6 +191,19 @@ int main(int argc, char** argv) {
     if (i >= opt.warmup) inference_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
 
+  // The compute time alone: batches of calls timed as a whole (no clock per call), the best of
+  // 10 (a batch that another process preempted does not show the policy's cost).
+  double best_batch_us = 1e300;
+  for (int b = 0; b < 10; ++b) {
+    constexpr int kBatch = 2000;
+    const auto t0 = Clock::now();
+    for (int i = 0; i < kBatch; ++i)
+      checksum +=
+          loaded.policy.actDeterministic(observations[static_cast<std::size_t>(i) % observations.size()])[0];
+    best_batch_us = std::min(best_batch_us,
+                             std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / kBatch);
+  }
+
   // 2. A private master and the real policy_node.
   const int master_port = freeTcpPort();
   const std::string master_uri = "http://127.0.0.1:" + std::to_string(master_port);
@@ -316,10 +332,13 @@ int main(int argc, char** argv) {
           percentile(round_trip_us, 50), percentile(round_trip_us, 90), p99, percentile(round_trip_us, 99.9),
           percentile(round_trip_us, 100), mean(round_trip_us), p99 < 300 ? "met" : "MISSED");
       std::printf(
-          "  inference us per call (Policy::actDeterministic, this process, %zu calls): mean %.2f  p50 %.2f  "
-          "p99 %.2f   (target < 5: %s)\n",
+          "  inference us per call (Policy::actDeterministic, this process, %zu calls, each timed): mean "
+          "%.2f  "
+          "p50 %.2f  p99 %.2f  max %.1f   (target < 5: %s)\n",
           inference_us.size(), inf_mean, percentile(inference_us, 50), percentile(inference_us, 99),
-          inf_mean < 5 ? "met" : "MISSED");
+          percentile(inference_us, 100), inf_mean < 5 ? "met" : "MISSED");
+      std::printf("  inference us per call, best of 10 batches of 2,000 calls timed as a whole: %.2f\n",
+                  best_batch_us);
       if (node_n > 0)
         std::printf(
             "  inference us per call reported by policy_node ~status over %llu commands: mean %.2f  max "
