@@ -163,3 +163,27 @@ TEST(CheckpointFaults, ParseMatchesLoadAndSerializeMatchesSave) {
   }
   fs::remove_all(path.parent_path());
 }
+
+TEST(CheckpointFaults, ControlCharactersInTextAreRefusedOnBothSides) {
+  rcbc::nn::Checkpoint cp = checkpointOf(1, 0.0);
+  cp.setMeta("note", std::string("a\0b", 3));
+  EXPECT_THROW(cp.serialize(), std::invalid_argument);
+  cp.setMeta("note", "tabs\tand\nnewlines are text");
+  const std::string image = cp.serialize();
+  EXPECT_EQ(rcbc::nn::Checkpoint::parse(image, "text").meta("note"), "tabs\tand\nnewlines are text");
+  // The same file with the tab turned into a NUL (and the CRC made to match again).
+  std::string body = image.substr(32);
+  body[body.find("tabs\t") + 4] = '\0';
+  std::string bad = image.substr(0, 28);
+  const std::uint32_t crc = rcbc::nn::crc32(body.data(), body.size());
+  for (int i = 0; i < 4; ++i) bad.push_back(static_cast<char>((crc >> (8 * i)) & 0xFFU));
+  try {
+    rcbc::nn::Checkpoint::parse(bad + body, "with-nul");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "checkpoint 'with-nul': corrupt: metadata value of 'note' holds the control character 0"),
+              std::string::npos)
+        << e.what();
+  }
+}

@@ -7,6 +7,8 @@
 //             | u64 body size | u32 CRC-32 (IEEE) of the body
 //   body    : metadata entries  (u32 key length, key bytes, u32 value length, value bytes)
 //             tensor entries    (u32 name length, name bytes, u64 rows, u64 cols, rows*cols f64)
+// Keys, values and tensor names are text: a control character other than tab, LF and CR is
+// refused by load() as corruption and by save() as std::invalid_argument.
 // The body size is checked against the file size before the body is read, and every length
 // and shape against the bytes left before anything is allocated, so a corrupt file cannot
 // request a huge allocation. save() writes "<file>.tmp", fsyncs it and renames it over <file>

@@ -43,6 +43,17 @@ void putString(std::string& out, const std::string& s) {
   out += s;
 }
 
+// Keys, values and names are text: the first byte that is a control character other than
+// tab, line feed and carriage return (a NUL above all, which would cut every error message
+// quoting the text), or -1.
+int firstControlCharacter(const std::string& s) {
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) return c;
+  }
+  return -1;
+}
+
 // Bounds-checked little-endian reader over the body; every failure names the file.
 class Reader {
  public:
@@ -74,10 +85,15 @@ class Reader {
     const std::uint32_t n = u32(what + " length");
     need(n, what);
     std::string s = data_.substr(pos_, n);
+    // Keys, values and names are text: a control character (a NUL above all, which would cut
+    // every error message quoting the value) can only come from a corrupt file.
+    if (const int c = firstControlCharacter(s); c >= 0)
+      fail("corrupt: " + what + " holds the control character " + std::to_string(c));
     pos_ += n;
     return s;
   }
   void doubles(double* out, std::size_t n) {
+    if (n == 0) return;  // out may be null for an empty tensor (memcpy must not see it)
     std::memcpy(out, data_.data() + pos_, n * sizeof(double));
     pos_ += n * sizeof(double);
   }
@@ -206,6 +222,16 @@ const Tensor& Checkpoint::tensor(const std::string& name, std::int64_t rows, std
 double Checkpoint::scalar(const std::string& name) const { return tensor(name, 1, 1).data[0]; }
 
 std::string Checkpoint::serialize() const {
+  auto text = [](const std::string& what, const std::string& s) {
+    if (firstControlCharacter(s) >= 0)
+      throw std::invalid_argument("checkpoint: " + what +
+                                  " holds a control character, which load() would refuse");
+  };
+  for (const auto& [key, value] : metadata_) {
+    text("metadata key", key);
+    text("metadata value of '" + key + "'", value);
+  }
+  for (const auto& entry : tensors_) text("tensor name", entry.first);
   std::string body;
   for (const auto& [key, value] : metadata_) {
     putString(body, key);

@@ -81,8 +81,14 @@ RunningNormalizer RunningNormalizer::load(const Checkpoint& checkpoint, const st
   if (mean.cols != 1)
     throw std::runtime_error("checkpoint '" + checkpoint.path() + "': tensor '" + prefix +
                              "mean' is not a vector");
-  RunningNormalizer out(static_cast<int>(mean.rows), checkpoint.scalar(prefix + "clip"),
-                        checkpoint.scalar(prefix + "epsilon"));
+  RunningNormalizer out;
+  try {
+    out = RunningNormalizer(static_cast<int>(mean.rows), checkpoint.scalar(prefix + "clip"),
+                            checkpoint.scalar(prefix + "epsilon"));
+  } catch (const std::invalid_argument& e) {  // a corrupt value: name the file
+    throw std::runtime_error("checkpoint '" + checkpoint.path() + "': tensor '" + prefix +
+                             "clip': " + e.what());
+  }
   out.mean_ = mean.matrix();
   out.m2_ = checkpoint.tensor(prefix + "m2", mean.rows, 1).matrix();
   out.count_ = checkpoint.scalar(prefix + "count");
