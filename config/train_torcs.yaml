@@ -1,26 +1,47 @@
 # trainer_node private parameters: RCBC on TORCS (paper section 4.3) from the expert's
 # demonstration (vehicle/state + vehicle/command, paired by rcbc_ros::readVehicleBag).
-#   roslaunch rcbc train.launch config:=torcs
-# The env starts its own TORCS in console mode (rcbc::envs::makeEnv "torcs").
-# NOT TUNED YET: the settings below are a starting point, not a measured reproduction.
+#   roslaunch rcbc train.launch                                   (this file: RCBC)
+#   roslaunch rcbc train.launch algorithm:=ppo name:=trainer_ppo port:=3151
+#   roslaunch rcbc train.launch algorithm:=constrain2 name:=trainer_c2 port:=3152
+# The baselines use the same file (same network, PPO settings, episodes and budget); each
+# algorithm reads its own section. The env starts its own TORCS in console mode
+# (rcbc::envs::makeEnv "torcs"): concurrent trainers need distinct ports.
+# Measured choices (README "Driving reproduction", tuning log in the notes):
 env: torcs
-# Episodes of a fixed time (3000 steps = 60 s), not of one lap: the reward is ~speed per
+# Episodes of a fixed time (4000 steps = 80 s), not of one lap: the reward is ~speed per
 # 20 ms step, so a one-lap episode returns ~ lap length / 0.02 s at ANY speed and the
-# constraint E[return] >= R_hat would not ask for speed; over a fixed time it does.
-env_options: {track: g-track-1, max_laps: 0, max_steps: 3000, port: 3001}
+# constraint E[return] >= R_hat would not ask for speed; over a fixed time it does. 4000, not
+# 3000: PPO laps in ~52 s, the demonstrator in 60 s, and 3000 steps left the lap's last part
+# unseen by slower policies.
+env_options: {track: g-track-1, max_laps: 0, max_steps: 4000, port: 3001}
 algorithm: rcbc
+# 3 laps of the fast expert (config/expert_driver_fast.yaml): 34.4 m/s, 8261 pairs.
 demonstrations: [bags/torcs_expert_demo.bag]
 state_topic: vehicle/state
 command_topic: vehicle/command
 pairing_tolerance: 0.02     # s: one control tick
-iterations: 100
-checkpoint_every: 5
+# 500 x 2048 = 1.02M env steps: PPO (seed 1) drives a deterministic lap from ~1M steps on
+# (before, it leaves the track at the hairpin ~1.1 km after the start).
+iterations: 500
+checkpoint_every: 50
 alpha_min: 0.0
 alpha_max: 1.0
 trainer:
   seed: 1
   policy: {hidden_sizes: [64, 64], activation: tanh}
+  # SB3's PPO defaults. Whether PPO learns to brake for the hairpin within 1M steps depends on
+  # the seed: seed 1 here does (with 4096 steps per iteration seed 2 does, 1 and 3 do not).
   ppo: {steps_per_iteration: 2048, minibatch_size: 64, epochs: 10, learning_rate: 0.0003,
         normalize_rewards: true}
-  # R_max: 3000 steps at ~30 m/s on the axis (a guess of the car's sustainable speed here).
-  rcbc: {alpha: 0.8, r_max: 90000, bc_minibatch_size: 64}
+  # R_max = 140000: PPO's 4000-step return driven deterministically (139.2k, ~39 m/s);
+  # alpha = 0.9: R_hat = 126000, 90 % of PPO's return, a little above the 85 % of PPO's speed
+  # the targets ask of RCBC (the demonstration itself returns 129.7k). lambda starts at 0 (pure behaviour cloning,
+  # weight 1/(1+lambda)) and rises by 0.05 per unit of relative violation per iteration: a
+  # faster rule (0.2) reached lambda 4-6 while BC was still learning to drive and ended
+  # PPO-like, off the track.
+  rcbc: {alpha: 0.9, r_max: 140000, bc_minibatch_size: 64, lagrange: {initial: 0.0, learning_rate: 0.05}}
+  # Constrain2 (Eq. 8): mean BC NLL <= epsilon. The paper's 1e-10 is met here as soon as the
+  # Gaussian's std shrinks (its NLL goes negative; it is not a KL >= 0), then mu -> 0 and
+  # Constrain2 is plain PPO (measured). -20 lies below any NLL reached (about -9): never met,
+  # mu only grows, as with the paper's KL bound.
+  constrain2: {epsilon: -20.0, bc_minibatch_size: 64}

@@ -1,11 +1,17 @@
 <!-- Train RCBC (or a baseline) with trainer_node from demonstration bags.
-       roslaunch rcbc train.launch                                  (Grid-World, config/train_gridworld.yaml)
+       roslaunch rcbc train.launch                                  (TORCS, config/train_torcs.yaml: RCBC from
+                                                                     bags/torcs_expert_demo.bag on g-track-1)
+       roslaunch rcbc train.launch algorithm:=ppo name:=trainer_ppo port:=3151   (a baseline alongside)
+       roslaunch rcbc train.launch config:=gridworld                (Grid-World, config/train_gridworld.yaml)
        roslaunch rcbc train.launch config:=inverted_pendulum alpha:=0.9 iterations:=20
        rosservice call /trainer/set_alpha 0.5                       (while it trains)
        rostopic echo /trainer/status
      Ctrl-C finishes the iteration, saves a checkpoint and exits. -->
 <launch>
-  <arg name="config" default="gridworld" doc="trainer configuration: config/train_CONFIG.yaml (gridworld, inverted_pendulum, inverted_double_pendulum)"/>
+  <arg name="config" default="torcs" doc="trainer configuration: config/train_CONFIG.yaml (torcs, gridworld, inverted_pendulum, inverted_double_pendulum)"/>
+  <arg name="name" default="trainer" doc="node name (services and topics under /NAME/); give each trainer running at the same time its own"/>
+  <arg name="port" default="" doc="env torcs: UDP port of the TORCS the env starts (each concurrent trainer needs its own); empty: the config's env_options/port"/>
+  <arg name="track" default="" doc="env torcs: TORCS track; empty: the config's env_options/track (g-track-1)"/>
   <arg name="algorithm" default="" doc="ppo, ppo_rs, ppo_gail, rcbc or constrain2; empty: the config's"/>
   <arg name="alpha" default="" doc="reward threshold ratio alpha (threshold = alpha x R_max); empty: the config's trainer/rcbc/alpha"/>
   <arg name="iterations" default="" doc="training iterations (0: until Ctrl-C); empty: the config's"/>
@@ -19,7 +25,7 @@
   <arg name="alpha_min" default="" doc="smallest alpha ~set_alpha accepts; empty: the config's"/>
   <arg name="alpha_max" default="" doc="largest alpha ~set_alpha accepts; empty: the config's"/>
 
-  <node pkg="rcbc" type="trainer_node" name="trainer" output="screen" required="true">
+  <node pkg="rcbc" type="trainer_node" name="$(arg name)" output="screen" required="true">
     <rosparam command="load" file="$(find rcbc)/config/train_$(arg config).yaml"/>
     <param name="package_dir" value="$(find rcbc)"/>
     <param name="checkpoint_dir" value="$(arg output)"/>
@@ -35,5 +41,7 @@
     <param if="$(eval checkpoint_every != '')" name="checkpoint_every" type="int" value="$(arg checkpoint_every)"/>
     <param if="$(eval alpha_min != '')" name="alpha_min" type="double" value="$(arg alpha_min)"/>
     <param if="$(eval alpha_max != '')" name="alpha_max" type="double" value="$(arg alpha_max)"/>
+    <param if="$(eval port != '')" name="env_options/port" type="int" value="$(arg port)"/>
+    <param if="$(eval track != '')" name="env_options/track" type="str" value="$(arg track)"/>
   </node>
 </launch>
