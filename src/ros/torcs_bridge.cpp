@@ -579,6 +579,7 @@ void TorcsBridge::run() {
         if (silent_s + 1e-9 < params_.receive_timeout) break;  // not yet a receive timeout
         silent_s = 0.0;
         ++consecutive_timeouts;
+        ++counters_.receive_timeouts;
         link_state_ = "no state for " + std::to_string(consecutive_timeouts * params_.receive_timeout) + " s";
         ROS_WARN_THROTTLE(5.0, "torcs_bridge: %s from %s:%d", link_state_.c_str(),
                           client_->config().host.c_str(), client_->config().port);
@@ -636,7 +637,8 @@ void TorcsBridge::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& stat
   if (launcher_) stat.add("TORCS pid", static_cast<int>(launcher_->pid()));
   stat.add("synchronous", params_.synchronous ? "yes" : "no");
   stat.add("states received", s.states);
-  stat.add("receive timeouts", s.timeouts);
+  stat.add("receive timeouts",
+           counters_.receive_timeouts);  // ~receive_timeout each (the client waits in slices)
   stat.add("stale states dropped", s.stale_drops);
   stat.add("parse errors", s.parse_errors);
   if (!s.last_parse_error.empty()) stat.add("last parse error", s.last_parse_error);

@@ -38,9 +38,20 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// The text of a /proc file, "" when the process is gone (libstdc++ throws from a read that
+// fails with ESRCH when it exits between opendir and read).
+std::string readProcFile(const std::string& path) {
+  try {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
 // A field of /proc/<pid>/status in kB (VmRSS, VmHWM).
 long statusKb(const std::string& pid, const std::string& field) {
-  std::ifstream in("/proc/" + pid + "/status");
+  std::istringstream in(readProcFile("/proc/" + pid + "/status"));
   std::string line;
   while (std::getline(in, line))
     if (line.rfind(field + ":", 0) == 0) return std::atol(line.c_str() + field.size() + 1);
@@ -65,8 +76,7 @@ std::vector<pid_t> torcsChildren() {
   if (!d) return out;
   while (const dirent* e = ::readdir(d)) {
     if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
-    std::ifstream in(std::string("/proc/") + e->d_name + "/stat");
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string text = readProcFile(std::string("/proc/") + e->d_name + "/stat");
     const auto open = text.find('('), close = text.rfind(')');
     if (open == std::string::npos || close == std::string::npos) continue;
     const std::string comm = text.substr(open + 1, close - open - 1);

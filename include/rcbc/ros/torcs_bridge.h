@@ -119,6 +119,7 @@ class TorcsBridge {
     std::uint64_t reconnects = 0;
     std::uint64_t relaunches = 0;
     std::uint64_t restarts = 0;
+    std::uint64_t receive_timeouts = 0;    // ~receive_timeout without a state
     std::uint64_t torcs_deaths = 0;        // torcs-bin ended while the race ran
     std::uint64_t dropped_while_down = 0;  // commands received while TORCS was gone
     std::uint64_t conflict_actions = 0;    // actions braked because two publishers commanded
