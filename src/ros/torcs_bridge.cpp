@@ -198,8 +198,8 @@ void TorcsBridge::commandCallback(const ros::MessageEvent<rcbc::VehicleCommand c
   }
   has_command_ = true;
   command_receipt_sim_s_ = published_sim_s_;
-  publishers_[event.getPublisherName()] = {published_sim_s_, command_receipt_wall_};
   command_receipt_wall_ = ros::WallTime::now();
+  publishers_[event.getPublisherName()] = {published_sim_s_, command_receipt_wall_};
   if (check == CommandCheck::Rejected) {
     ++counters_.rejected_commands;
     last_reject_reason_ = reason;
