@@ -32,7 +32,15 @@ common:
   # iteration), so the multiplier is the PID Lagrangian: lambda = max(0, kp * violation + I),
   # violation = (R_hat - return) / R_max, I += ki * violation. kp = 20: lambda ~ 18 (PPO
   # weight 0.95) while the poles fall, 0 (pure BC) once the return is ~300 above R_hat.
-  rcbc: {r_max: 9350, alpha: 0.88, bc_minibatch_size: 64,
+  # bc_trim 3: a trimmed BC NLL (a demonstrated pair more than 3 policy standard deviations from
+  # the policy mean is left out of that minibatch's BC term). Without it the noisy demonstration's
+  # 50 negated actions widen the Gaussian through the NLL, the stochastic training episodes then
+  # fall although the mean action balances, the constraint (from those episodes) stays violated,
+  # lambda stays at 13-18 and the BC pull towards x = +0.3 stays weak (noisy: distance 0.194 at 160
+  # iterations without the trim, 0.056 with it; clean 0.046 -> 0.039). Estimating the constraint
+  # from deterministic rollouts instead (rcbc.estimate deterministic_return) was tried and did not
+  # help (noisy 0.265): see /work/notes/pendulum_results.md.
+  rcbc: {r_max: 9350, alpha: 0.88, bc_minibatch_size: 64, bc_trim: 3,
          lagrange: {update: pid, initial: 0, kp: 20, ki: 0.05, kd: 0}}
   constrain2: {epsilon: 1.0e-10, bc_minibatch_size: 64}
 methods:

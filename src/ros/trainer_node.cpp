@@ -5,6 +5,7 @@
 #include <rcbc/TrainingStatus.h>
 #include <std_msgs/String.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -19,6 +20,7 @@
 #include "rcbc/ros/private_parameters.h"
 #include "rcbc/ros/transition_bag.h"
 #include "rcbc/ros/vehicle_demonstrations.h"
+#include "rcbc/torcs/torcs_launcher.h"
 
 namespace fs = std::filesystem;
 
@@ -29,6 +31,7 @@ std::atomic<bool> TrainerNode::stop_requested_{false};
 namespace {
 
 constexpr const char* kWhere = "config/train_*.yaml or the launch file";
+constexpr int kMaxWorkers = 16;
 
 std::string xmlRpcScalar(XmlRpc::XmlRpcValue& v, const std::string& name) {
   std::ostringstream os;
@@ -181,10 +184,10 @@ TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
     throw std::invalid_argument("parameter " + nh.resolveName("init_mode") + " = '" + p.init_mode +
                                 "': use correct (model correction, Eq. 7) or resume (continue the same run)");
   p.num_workers = readParameter(nh, "num_workers", p.num_workers);
-  if (p.num_workers != 1)
-    throw std::invalid_argument(
-        "parameter " + nh.resolveName("num_workers") + " = " + std::to_string(p.num_workers) +
-        ": only 1 is supported so far (parallel TORCS collectors are not implemented)");
+  if (p.num_workers < 1 || p.num_workers > kMaxWorkers)
+    throw std::invalid_argument("parameter " + nh.resolveName("num_workers") + " = " +
+                                std::to_string(p.num_workers) + ": use 1 .. " + std::to_string(kMaxWorkers) +
+                                " (envs collecting in parallel, one thread each)");
   return p;
 }
 
@@ -197,7 +200,10 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     try {
       rcbc::rl::setTrainerOption(config_, key, value);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("parameter " + private_nh_.resolveName("trainer/" + key) + ": " + e.what() +
+      // The parameter's own name: "rcbc.alpha" -> ~trainer/rcbc/alpha (resolveName refuses dots).
+      std::string name = key;
+      std::replace(name.begin(), name.end(), '.', '/');
+      throw std::invalid_argument("parameter " + private_nh_.resolveName("trainer/" + name) + ": " + e.what() +
                                   "; fix it in " + kWhere);
     }
   }
@@ -230,11 +236,28 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   }
   if (params_.run_name.empty()) params_.run_name = rcbc::rl::toString(config_.algorithm) + "_" + params_.env;
 
-  try {
-    env_ = rcbc::envs::makeEnv(params_.env, params_.env_options, params_.package_dir);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("parameter " + private_nh_.resolveName("env") + " / " +
-                                private_nh_.resolveName("env_options") + ": " + e.what());
+  // ~num_workers envs; TORCS ones each start their own TORCS on ports base + i (base: the
+  // env_options port, default 3001), so the instances never share a port.
+  for (int i = 0; i < params_.num_workers; ++i) {
+    rcbc::envs::EnvOptions options = params_.env_options;
+    if (params_.env == "torcs" && i > 0) {
+      const auto it = options.find("port");
+      const int base =
+          it == options.end() ? rcbc::torcs::TorcsLaunchOptions{}.base_port : std::stoi(it->second);
+      options["port"] = std::to_string(base + i);
+    }
+    try {
+      auto env = rcbc::envs::makeEnv(params_.env, options, params_.package_dir);
+      if (i == 0) {
+        env_ = std::move(env);
+      } else {
+        extra_envs_.push_back(std::move(env));
+      }
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(
+          "parameter " + private_nh_.resolveName("env") + " / " + private_nh_.resolveName("env_options") +
+          (i > 0 ? " (worker " + std::to_string(i) + ")" : std::string()) + ": " + e.what());
+    }
   }
 
   loadDemonstrations();
@@ -242,8 +265,10 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     throw std::invalid_argument("~algorithm " + rcbc::rl::toString(config_.algorithm) +
                                 " needs demonstrations, and none could be read: set parameter " +
                                 private_nh_.resolveName("demonstrations") + " to usable bags");
+  std::vector<rcbc::envs::Env*> envs{env_.get()};
+  for (auto& e : extra_envs_) envs.push_back(e.get());
   trainer_ =
-      std::make_unique<rcbc::rl::Trainer>(*env_, config_, has_demonstrations_ ? &demonstrations_ : nullptr);
+      std::make_unique<rcbc::rl::Trainer>(envs, config_, has_demonstrations_ ? &demonstrations_ : nullptr);
   if (!params_.init_checkpoint.empty() && params_.init_mode == "resume") {
     trainer_->load(params_.init_checkpoint);
     ROS_INFO("trainer: resumed from %s at iteration %d", params_.init_checkpoint.c_str(),

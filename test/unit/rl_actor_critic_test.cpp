@@ -104,6 +104,42 @@ TEST(ActorCriticTest, GaussianLossGradient) { checkLossGradient(false, false); }
 TEST(ActorCriticTest, CategoricalLossGradient) { checkLossGradient(true, false); }
 TEST(ActorCriticTest, AlphaConditionedLossGradient) { checkLossGradient(false, true); }
 
+TEST(ActorCriticTest, TrimmedBcLeavesOutFarPairsOnly) {
+  // A BC batch of pairs near the policy mean plus one corrupted pair (its action negated and far
+  // away): with trim 3 the loss gradient is exactly the one of the batch with that pair's weight
+  // 0, and without trim the corrupted pair pulls the log-std up.
+  rcbc::Rng rng(5);
+  ActorCriticConfig cfg;
+  cfg.hidden_sizes = {8};
+  cfg.initial_log_std = -1.0;  // sigma 0.37
+  ActorCritic<double> ac(box(2, -10, 10), box(1, -1, 1), cfg, rng);
+  const int m = 6;
+  rcbc::rl::BcBatch<double> bc;
+  bc.inputs.resize(ac.inputSize(), m);
+  randomize(bc.inputs, rng);
+  rcbc::nn::MlpCache<double> cache;
+  const Eigen::MatrixXd mean = ac.actor().forward(ac.parameters().data(), bc.inputs, cache);
+  bc.actions = mean;
+  for (int j = 0; j < m; ++j) bc.actions(0, j) += 0.2 * (j % 2 ? 1 : -1);  // 0.54 sigma away
+  bc.actions(0, 3) = mean(0, 3) + 2.0;                                     // 5.4 sigma away
+  bc.weights = Eigen::RowVectorXd::Constant(m, 0.5);
+  rcbc::rl::LossCoefficients coef;
+  Eigen::VectorXd plain, trimmed, reference;
+  const auto r_plain = ac.lossAndGradient(nullptr, &bc, coef, plain);
+  bc.trim = 3.0;
+  const auto r_trim = ac.lossAndGradient(nullptr, &bc, coef, trimmed);
+  EXPECT_DOUBLE_EQ(r_trim.bc_trimmed, 1.0 / m);
+  EXPECT_EQ(r_plain.bc_trimmed, 0.0);
+  EXPECT_DOUBLE_EQ(r_trim.bc_nll, r_plain.bc_nll);  // the report keeps the untrimmed NLL
+  bc.trim = 0.0;
+  bc.weights[3] = 0.0;
+  ac.lossAndGradient(nullptr, &bc, coef, reference);
+  EXPECT_LT(relativeError(trimmed, reference), 1e-12);
+  const int log_std = ac.logStdOffset();
+  EXPECT_LT(plain[log_std], 0.0);    // descent raises log-std to cover the far pair
+  EXPECT_GT(trimmed[log_std], 0.0);  // the near pairs alone ask for a narrower Gaussian
+}
+
 TEST(ActorCriticTest, ActClipsBoxActionsAndReportsLogProb) {
   rcbc::Rng rng(2);
   ActorCriticConfig cfg;

@@ -20,6 +20,14 @@ TEST(TrainerOptions, SetsNestedFieldsOfEveryKind) {
   setTrainerOption(c, "rcbc.alpha_samples", "0.2,0.6, 1.0");
   setTrainerOption(c, "rcbc.estimate", "discounted_episode_return");
   setTrainerOption(c, "rcbc.bc_label_smoothing", "0.05");
+  setTrainerOption(c, "rcbc.bc_trim", "3");
+  TrainerConfig d;
+  setTrainerOption(d, "rcbc.estimate", "deterministic_return");
+  setTrainerOption(d, "rcbc.estimate_episodes", "2");
+  setTrainerOption(d, "rcbc.estimate_every", "4");
+  EXPECT_EQ(d.rcbc.estimate, rcbc::rl::ConstraintEstimate::DeterministicReturn);
+  EXPECT_EQ(d.rcbc.estimate_episodes, 2);
+  EXPECT_EQ(d.rcbc.estimate_every, 4);
   EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Rcbc);
   EXPECT_DOUBLE_EQ(c.ppo.learning_rate, 1e-3);
   EXPECT_EQ(c.ppo.epochs, 4);
@@ -33,6 +41,7 @@ TEST(TrainerOptions, SetsNestedFieldsOfEveryKind) {
   EXPECT_EQ(c.rcbc.alpha_samples, (std::vector<double>{0.2, 0.6, 1.0}));
   EXPECT_EQ(c.rcbc.estimate, rcbc::rl::ConstraintEstimate::DiscountedEpisodeReturn);
   EXPECT_DOUBLE_EQ(c.rcbc.bc_label_smoothing, 0.05);
+  EXPECT_DOUBLE_EQ(c.rcbc.bc_trim, 3.0);
 }
 
 TEST(TrainerOptions, RefusesMistakesNamingTheKeyAndChangesNothing) {
@@ -56,6 +65,9 @@ TEST(TrainerOptions, RefusesMistakesNamingTheKeyAndChangesNothing) {
   expectRefused("policy.hidden_sizes", "64,-1", "positive");
   expectRefused("rcbc.alpha_samples", "0.2,x", "not a number");
   expectRefused("rcbc.bc_label_smoothing", "1.5", "outside");
+  expectRefused("rcbc.bc_trim", "-1", "outside");
+  expectRefused("rcbc.estimate", "deterministic", "deterministic_return");
+  expectRefused("rcbc.estimate_episodes", "0", "outside");
   EXPECT_DOUBLE_EQ(c.ppo.learning_rate, before);
   EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Ppo);
 }

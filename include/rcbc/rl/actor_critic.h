@@ -49,6 +49,10 @@ struct BcBatch {
   nn::Matrix<Scalar> inputs;      // input x B (normalised with the current statistics)
   nn::Matrix<Scalar> actions;     // demonstrated env actions (indices for Discrete)
   nn::RowVector<Scalar> weights;  // per-sample weight of the NLL term; empty = 1
+  // > 0 (Box actions): a trimmed NLL. A pair whose action lies more than `trim` policy standard
+  // deviations from the policy mean in any dimension gets weight 0, so a few corrupted pairs
+  // (the noisy demonstration's negated actions) cannot widen the Gaussian; 0: plain NLL.
+  double trim = 0.0;
   int size() const { return static_cast<int>(inputs.cols()); }
 };
 
@@ -64,8 +68,9 @@ struct LossReport {
   double policy_loss = 0.0;  // mean clipped surrogate loss -min(r A, clip(r) A)
   double value_loss = 0.0;   // mean (V - return)^2
   double entropy = 0.0;
-  double bc_nll = 0.0;     // mean -log pi(a_demo | s_demo)
-  double approx_kl = 0.0;  // mean (r - 1) - log r
+  double bc_nll = 0.0;      // mean -log pi(a_demo | s_demo) (over all pairs, trimmed or not)
+  double bc_trimmed = 0.0;  // share of BC pairs the trim left out
+  double approx_kl = 0.0;   // mean (r - 1) - log r
   double clip_fraction = 0.0;
 };
 

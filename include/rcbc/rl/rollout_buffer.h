@@ -24,8 +24,11 @@ struct RolloutBuffer {
   std::vector<std::uint8_t> truncated;
   std::vector<int> discrete_states;    // Step::discrete_state of s_t (-1 if none)
   std::vector<long long> episode_ids;  // trainer-wide episode counter of each step
-  Row advantages;                      // filled by computeAdvantages()
-  Row returns;                         // advantages + values (critic targets)
+  // 1 where the next stored step comes from another env (parallel collection): the advantage
+  // recursion stops there as at an episode end (next_values holds V(s_{t+1}) of this env).
+  std::vector<std::uint8_t> cut;
+  Row advantages;  // filled by computeAdvantages()
+  Row returns;     // advantages + values (critic targets)
   int size = 0;
 
   // Allocates for `capacity` steps once; later calls with the same sizes do not allocate.

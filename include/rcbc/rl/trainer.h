@@ -2,7 +2,10 @@
 // One trainer for PPO and everything built on it: PPO+RS, PPO+GAIL, RCBC (paper Eq. 6/7) and
 // Constrain2 (Eq. 8). iterate() collects steps_per_iteration env steps with the current
 // policy, then runs `epochs` passes of minibatch updates, and returns the iteration's stats.
-// Single-threaded and seeded: the same config (seed included) and env give a bit-identical run.
+// Seeded: the same config (seed included) and env(s) give a bit-identical run. With N envs the
+// collection runs in N threads, one per env (its own random streams derived from the seed, its own
+// slice of the rollout buffer; the updates stay single-threaded): deterministic for a fixed seed
+// and N, and N = 1 is the single-env trainer exactly.
 //
 // RCBC choices (the paper leaves these open; see also DESIGN.md):
 //  - Loss per minibatch: lambda/(lambda+1) * PPO clipped surrogate on the env reward
@@ -18,7 +21,16 @@
 //    units: give r_max in the same units). DiscountedEpisodeReturn is EpisodeReturn with the
 //    discounted return sum_t gamma^t r_t of the episode from its reset (gamma = ppo.gamma), i.e.
 //    E[Q(s0, a0)] in the agent's own discounted objective: path length then counts, which the
-//    Grid-World needs (see config/gridworld/two_doors.txt).
+//    Grid-World needs (see config/gridworld/two_doors.txt). DeterministicReturn (RCBC, global
+//    multiplier, no correction or alpha sampling) runs rcbc.estimate_episodes extra episodes with
+//    the deterministic (mean) action of the policy that collected the iteration, after the
+//    collection, on the (first) training env, and uses their mean undiscounted return: the return
+//    of the policy that is deployed and evaluated, which stochastic training episodes understate
+//    once the BC term widens the Gaussian (noisy demonstrations). Those steps are counted in
+//    env_steps (and estimate_steps); the training episode in progress is abandoned (the next
+//    iteration starts a new one). With rcbc.estimate_every = k > 1 the rollouts run every k-th
+//    iteration only and lambda is unchanged in between. Other algorithms report the
+//    EpisodeReturn constraint instead (no extra steps).
 //  - Per-state constraint (Tabular / Network lambda): each visited pair of an episode finished
 //    in the iteration gets C(s,a) = G(episode) - R_hat, G the undiscounted return of its whole
 //    episode (past + future; discounted from the reset for DiscountedEpisodeReturn). This is "does passing
@@ -68,8 +80,8 @@ enum class Algorithm { Ppo, PpoRs, PpoGail, Rcbc, Constrain2 };
 Algorithm algorithmFromString(const std::string& name);
 std::string toString(Algorithm algorithm);
 
-enum class ConstraintEstimate { EpisodeReturn, CriticQ, DiscountedEpisodeReturn };
-// "episode_return" | "critic_q" | "discounted_episode_return"
+enum class ConstraintEstimate { EpisodeReturn, CriticQ, DiscountedEpisodeReturn, DeterministicReturn };
+// "episode_return" | "critic_q" | "discounted_episode_return" | "deterministic_return"
 ConstraintEstimate constraintEstimateFromString(const std::string& name);
 std::string toString(ConstraintEstimate estimate);
 
@@ -107,10 +119,15 @@ struct RcbcConfig {
   double alpha = 0.8;    // R_hat = alpha * r_max (or alpha * Q_old when correcting)
   double r_max = 100.0;  // largest achievable undiscounted episode return
   ConstraintEstimate estimate = ConstraintEstimate::EpisodeReturn;
+  // DeterministicReturn: deterministic episodes per estimate, and iterations between estimates.
+  int estimate_episodes = 1;
+  int estimate_every = 1;
   MultiplierKind multiplier = MultiplierKind::Global;
   LagrangeConfig lagrange;  // Global and Tabular
   ConstraintNormalization normalization = ConstraintNormalization::RMax;
   int bc_minibatch_size = 64;  // demonstrated pairs alongside each PPO minibatch
+  // > 0 (Box actions): trimmed BC NLL, see BcBatch::trim (robust to corrupted demonstration pairs).
+  double bc_trim = 0.0;
   // Discrete actions: each BC sample's action is replaced by a uniformly drawn one with this
   // probability, i.e. an unbiased sample of the cross-entropy to the label-smoothed demonstration
   // (1 - s) * onehot + s / K. The BC term then stops pulling once pi matches that target, so it
@@ -164,7 +181,9 @@ struct TrainerConfig {
 // (mu for Constrain2, 0 otherwise).
 struct IterationStats {
   int iteration = 0;                      // 1 for the first call
-  long long env_steps = 0;                // total so far
+  long long env_steps = 0;                // total so far (estimate_steps included)
+  long long estimate_steps = 0;           // this iteration's deterministic-estimate steps
+  double estimate_return = 0.0;           // their mean return (NaN when none ran)
   int episodes = 0;                       // finished this iteration
   double mean_episode_return = 0.0;       // env reward, undiscounted; NaN if no episode finished
   double mean_episode_length = 0.0;       // NaN if no episode finished
@@ -176,6 +195,7 @@ struct IterationStats {
   double lambda = 0.0;      // multiplier after the update, mean over this iteration's visited pairs
   double constraint = 0.0;  // C = E_hat[Q] - R_hat (unnormalised); NaN if not estimated
   double bc_loss = 0.0;     // mean BC NLL over the minibatches (NaN if no demonstrations)
+  double bc_trimmed = 0.0;  // mean share of BC pairs left out by rcbc.bc_trim
   double policy_loss = 0.0;
   double value_loss = 0.0;
   double entropy = 0.0;
@@ -208,6 +228,14 @@ class Trainer {
   // also when its sizes do not match the env); must outlive the trainer. The env must outlive it too.
   Trainer(envs::Env& env, const TrainerConfig& config,
           const data::DemonstrationDataset* demonstrations = nullptr);
+  // Parallel collection from envs.size() envs (same name and spaces, distinct objects, each
+  // outliving the trainer), one thread each; each iteration's steps_per_iteration steps are split
+  // into contiguous slices (the first T % N envs collect one more). Collector i > 0 acts with a copy
+  // of the policy taken at the start of the iteration and its own observation-normaliser copy,
+  // whose observations are merged into the trainer's after the collection. Env 0 is the "training
+  // env" (deterministic estimate, checkpoint metadata).
+  Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& config,
+          const data::DemonstrationDataset* demonstrations = nullptr);
   ~Trainer();
   Trainer(const Trainer&) = delete;
   Trainer& operator=(const Trainer&) = delete;
@@ -233,6 +261,7 @@ class Trainer {
   // (alpha-conditioned training: the entry of the alpha_samples value nearest to alpha()).
   double lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const;
   int iteration() const { return iteration_; }
+  int numEnvs() const;
   long long envSteps() const { return env_steps_; }
 
   // Whole learner state: policy + critic + normaliser, multiplier(s), Adam state, counters;

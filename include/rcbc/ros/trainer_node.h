@@ -53,7 +53,7 @@ struct TrainerNodeParameters {
   double alpha_max = 1.0;             // ~alpha_max
   std::string init_checkpoint;        // ~init_checkpoint: start from this model
   std::string init_mode = "correct";  // ~init_mode: correct (Eq. 7, rcbc) | resume
-  int num_workers = 1;                // ~num_workers: parallel collectors (only 1 so far)
+  int num_workers = 1;                // ~num_workers: envs collecting in parallel (torcs: ports base + i)
 };
 
 // Reads the private parameters of `nh` (a "~" NodeHandle). Throws std::invalid_argument naming
@@ -98,7 +98,8 @@ class TrainerNode {
   ros::NodeHandle nh_, private_nh_;
   TrainerNodeParameters params_;
   rcbc::rl::TrainerConfig config_;
-  std::unique_ptr<rcbc::envs::Env> env_;
+  std::unique_ptr<rcbc::envs::Env> env_;                      // env 0 (the training env)
+  std::vector<std::unique_ptr<rcbc::envs::Env>> extra_envs_;  // envs 1 .. ~num_workers - 1
   rcbc::data::DemonstrationDataset demonstrations_;
   bool has_demonstrations_ = false;
   std::unique_ptr<rcbc::rl::Trainer> trainer_;

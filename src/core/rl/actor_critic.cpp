@@ -245,13 +245,27 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
     Row& d_logp = row_b_;
     d_logp.resize(m);
     double nll = 0.0, weighted_nll = 0.0;
+    int trimmed = 0;
+    const bool trimming = bc->trim > 0.0 && !discrete();
     for (int j = 0; j < m; ++j) {
-      const double w = weighted ? static_cast<double>(bc->weights[j]) : 1.0;
+      double w = weighted ? static_cast<double>(bc->weights[j]) : 1.0;
+      if (trimming) {
+        for (Eigen::Index i = 0; i < out.rows(); ++i) {
+          const double z = std::abs(static_cast<double>(bc->actions(i, j) - out(i, j))) /
+                           std::exp(static_cast<double>(log_std[i]));
+          if (z > bc->trim) {
+            w = 0.0;
+            ++trimmed;
+            break;
+          }
+        }
+      }
       nll -= logp[j];
       weighted_nll -= w * logp[j];
       d_logp[j] = static_cast<Scalar>(-w / m);
     }
     report.bc_nll = nll / m;
+    report.bc_trimmed = static_cast<double>(trimmed) / m;
     total += weighted_nll / m;
     if (discrete()) {
       row_d_.setZero(m);

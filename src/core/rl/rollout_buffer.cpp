@@ -15,6 +15,7 @@ void RolloutBuffer::reset(int input_size, int action_size, int capacity) {
     r->resize(capacity);
   terminated.assign(capacity, 0);
   truncated.assign(capacity, 0);
+  cut.assign(capacity, 0);
   discrete_states.assign(capacity, -1);
   episode_ids.assign(capacity, 0);
   size = 0;
@@ -22,7 +23,7 @@ void RolloutBuffer::reset(int input_size, int action_size, int capacity) {
 
 void RolloutBuffer::computeAdvantages(double gamma, double gae_lambda) {
   std::vector<std::uint8_t> ends(size);
-  for (int t = 0; t < size; ++t) ends[t] = episodeEnds(t) ? 1 : 0;
+  for (int t = 0; t < size; ++t) ends[t] = episodeEnds(t) || cut[t] ? 1 : 0;
   Row adv, ret;
   computeGae(rewards.head(size), values.head(size), next_values.head(size), ends, gamma, gae_lambda, adv,
              ret);

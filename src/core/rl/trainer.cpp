@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 #include <unordered_map>
 
 #include "rcbc/nn/adam.h"
@@ -90,11 +92,13 @@ ConstraintEstimate constraintEstimateFromString(const std::string& name) {
       name,
       {{"episode_return", ConstraintEstimate::EpisodeReturn},
        {"critic_q", ConstraintEstimate::CriticQ},
-       {"discounted_episode_return", ConstraintEstimate::DiscountedEpisodeReturn}},
+       {"discounted_episode_return", ConstraintEstimate::DiscountedEpisodeReturn},
+       {"deterministic_return", ConstraintEstimate::DeterministicReturn}},
       "constraint estimate");
 }
 std::string toString(ConstraintEstimate e) {
   if (e == ConstraintEstimate::DiscountedEpisodeReturn) return "discounted_episode_return";
+  if (e == ConstraintEstimate::DeterministicReturn) return "deterministic_return";
   return e == ConstraintEstimate::CriticQ ? "critic_q" : "episode_return";
 }
 MultiplierKind multiplierKindFromString(const std::string& name) {
@@ -164,34 +168,63 @@ EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episod
   return result;
 }
 
-struct Trainer::Impl {
-  Rng env_rng, policy_rng, batch_rng, alpha_rng;
-  double alpha = 0.8;
-  // Alpha-conditioned training: alpha index of the running episode and of every stored step.
-  std::vector<double> alpha_samples;
-  int episode_alpha = 0;
-  std::vector<int> pair_alpha;
-  bool samplingAlpha() const { return !alpha_samples.empty(); }
-  double inputAlpha() const { return samplingAlpha() ? alpha_samples[episode_alpha] : alpha; }
+// One experience collector per training env. Collector 0 drives the first env with the
+// trainer's own random streams and acts with the trainer's policy, exactly as a single-env
+// trainer does; collector i >= 1 has its own streams (derived from the seed and i) and acts with
+// a copy of the policy taken at the start of each iteration (the policy's caches are not
+// shareable between threads). Each writes its own slice of the rollout buffer.
+struct Collector {
+  int index = 0;
+  envs::Env* env = nullptr;
+  Rng env_rng, policy_rng, alpha_rng;
   envs::Step step;
   bool need_reset = true;
-  long long episode_id = 0;
+  long long episodes_started = 0;
+  long long episode_id = 0;  // episodes_started * collectors + index: unique across collectors
+  int episode_alpha = 0;     // alpha-conditioned training: alpha index of the running episode
   double episode_return = 0.0;
   double episode_discounted_return = 0.0;  // sum_t gamma^t r_t since the reset
   double episode_discount = 1.0;           // gamma^t of the next reward
   double episode_old_value = 0.0;          // correction: V_old(s0) of the running episode
   int episode_length = 0;
+  double running_return = 0.0;  // reward normalisation: this env's running discounted return
+  Eigen::MatrixXf step_input, old_input;
+  Eigen::VectorXf raw_action;
+  Eigen::VectorXd env_action;
+  std::unique_ptr<Policy> policy, old_policy;  // collectors >= 1: own copies
+  // Collectors >= 1: the observations their copy's normaliser saw, merged into the trainer's
+  // normaliser (in collector order) after the collection; and their discrete states (Tabular).
+  Eigen::MatrixXd observations;
+  int observed = 0;
+  std::vector<std::pair<std::string, int>> observation_states;
+  // This iteration: the buffer slice [begin, end) and what finished in it.
+  int begin = 0, end = 0;
+  std::vector<double> finished_returns, finished_discounted, finished_old_value;
+  std::vector<int> finished_lengths, finished_alpha;
+  std::vector<long long> finished_ids;
+  std::vector<double> metric_sums;
+  int divergences = 0;
+  std::exception_ptr error;
+};
+
+struct Trainer::Impl {
+  Rng batch_rng;
+  double alpha = 0.8;
+  // Alpha-conditioned training: the alpha list and the alpha index of every stored step.
+  std::vector<double> alpha_samples;
+  std::vector<int> pair_alpha;
+  bool samplingAlpha() const { return !alpha_samples.empty(); }
+  double inputAlpha(const Collector& c) const {
+    return samplingAlpha() ? alpha_samples[c.episode_alpha] : alpha;
+  }
+  std::vector<Collector> collectors;
   RolloutBuffer buffer;
   nn::Adam<float> adam;
   Eigen::VectorXf grad;
   PpoBatch<float> mb;
   BcBatch<float> bc;
-  Eigen::MatrixXf step_input;
-  Eigen::VectorXf raw_action;
-  Eigen::VectorXd env_action;
   std::vector<int> perm;
-  // Reward normalisation: running discounted return and its statistics.
-  double running_return = 0.0;
+  // Reward normalisation: statistics of the running discounted returns.
   nn::RunningNormalizer return_stats{1};
 
   // Demonstrations.
@@ -240,16 +273,132 @@ struct Trainer::Impl {
       }
     }
   }
+  // Collects c's slice of the buffer with `policy` (the trainer's for collector 0, else c's copy)
+  // and `old` (the frozen model-correction policy or c's copy; null when not correcting).
+  void collect(Collector& c, Policy& policy, const Policy* old, const TrainerConfig& config,
+               int num_collectors, bool tabular, bool correcting_episodes) {
+    const PpoConfig& ppo = config.ppo;
+    RolloutBuffer& buf = buffer;
+    const bool record = c.index > 0 && policy.config().normalize_observations;
+    for (int t = c.begin; t < c.end; ++t) {
+      if (c.need_reset) {
+        c.env->reset(c.env_rng, c.step);
+        c.need_reset = false;
+        c.episode_return = 0.0;
+        c.episode_discounted_return = 0.0;
+        c.episode_discount = 1.0;
+        c.episode_length = 0;
+        c.episode_id = ++c.episodes_started * num_collectors + c.index;
+        if (correcting_episodes) {
+          old->makeInputs(c.step.observation, c.old_input);
+          c.episode_old_value = old->value(c.old_input);
+        }
+        if (samplingAlpha())
+          c.episode_alpha = uniformIndex(c.alpha_rng, static_cast<int>(alpha_samples.size()));
+      }
+      if (policy.config().normalize_observations) {
+        policy.normalizer().update(c.step.observation);
+        if (record) c.observations.col(c.observed++) = c.step.observation;
+      }
+      if (tabular && c.step.discrete_state >= 0) {
+        if (c.index == 0) {
+          observation_states.emplace(observationKey(c.step.observation), c.step.discrete_state);
+        } else {
+          c.observation_states.emplace_back(observationKey(c.step.observation), c.step.discrete_state);
+        }
+      }
+      policy.makeInputs(c.step.observation, inputAlpha(c), c.step_input);
+      double log_prob = 0.0, value = 0.0;
+      policy.act(c.step_input, c.policy_rng, false, c.env_action, c.raw_action, log_prob, value);
+      buf.inputs.col(t) = c.step_input.col(0);
+      buf.actions.col(t) = c.raw_action;
+      buf.log_probs[t] = static_cast<float>(log_prob);
+      buf.values[t] = static_cast<float>(value);
+      buf.discrete_states[t] = c.step.discrete_state;
+      buf.episode_ids[t] = c.episode_id;
+      pair_alpha[t] = c.episode_alpha;
+
+      c.env->step(c.env_action, c.step);
+      ++c.episode_length;
+      const double reward = c.step.reward;
+      double learning_reward = reward;
+      if (config.algorithm == Algorithm::PpoRs) learning_reward += config.reward_shaping(c.step);
+      buf.rewards[t] = static_cast<float>(learning_reward);
+      buf.env_rewards[t] = static_cast<float>(reward);
+      c.episode_return += reward;
+      c.episode_discounted_return += c.episode_discount * reward;
+      c.episode_discount *= ppo.gamma;
+      for (std::size_t k = 0; k < c.metric_sums.size() && k < c.step.metrics.size(); ++k) {
+        c.metric_sums[k] += c.step.metrics[k];
+      }
+      if (c.step.diverged) ++c.divergences;
+      const bool terminated = c.step.terminated || c.step.diverged;
+      const bool truncated =
+          !terminated &&
+          (c.step.truncated || (ppo.max_episode_steps > 0 && c.episode_length >= ppo.max_episode_steps));
+      buf.terminated[t] = terminated;
+      buf.truncated[t] = truncated;
+      buf.next_values[t] = 0.0f;
+      if (truncated) {
+        policy.makeInputs(c.step.observation, inputAlpha(c), c.step_input);
+        buf.next_values[t] = static_cast<float>(policy.value(c.step_input));
+      }
+      if (old != nullptr) {
+        // Q_old(s,a) = r + gamma V_old(s'): the old critic with the old (frozen) normaliser.
+        double v_next = 0.0;
+        if (!terminated) {
+          old->makeInputs(c.step.observation, c.old_input);
+          v_next = old->value(c.old_input);
+        }
+        q_old[t] = static_cast<float>(reward + ppo.gamma * v_next);
+      }
+      if (terminated || truncated) {
+        c.finished_returns.push_back(c.episode_return);
+        c.finished_lengths.push_back(c.episode_length);
+        c.finished_discounted.push_back(c.episode_discounted_return);
+        c.finished_ids.push_back(c.episode_id);
+        c.finished_alpha.push_back(c.episode_alpha);
+        if (correcting_episodes) c.finished_old_value.push_back(c.episode_old_value);
+        c.need_reset = true;
+      }
+    }
+    // Bootstrap values of the slice's non-final steps.
+    for (int t = c.begin; t < c.end; ++t) {
+      if (buf.episodeEnds(t)) continue;
+      if (t + 1 < c.end) {
+        buf.next_values[t] = buf.values[t + 1];
+      } else {
+        policy.makeInputs(c.step.observation, inputAlpha(c), c.step_input);
+        buf.next_values[t] = static_cast<float>(policy.value(c.step_input));
+      }
+    }
+  }
+
   double lambdaNetAt(const Eigen::Ref<const Eigen::MatrixXf>& normalised_obs) {
     const auto& z = lambda_net.forward(lambda_params.data(), normalised_obs, lambda_cache);
     return softplus(z(0, 0));
   }
 };
 
+namespace {
+envs::Env& firstEnv(const std::vector<envs::Env*>& envs) {
+  if (envs.empty() || envs.front() == nullptr) throw std::invalid_argument("Trainer: needs at least one env");
+  return *envs.front();
+}
+}  // namespace
+
 Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
                  const data::DemonstrationDataset* demonstrations)
-    : env_(env), config_(config), demonstrations_(demonstrations), impl_(std::make_unique<Impl>()) {
+    : Trainer(std::vector<envs::Env*>{&env}, config, demonstrations) {}
+
+Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& config,
+                 const data::DemonstrationDataset* demonstrations)
+    : env_(firstEnv(envs)),
+      config_(config),
+      demonstrations_(demonstrations),
+      impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
+  envs::Env& env = env_;
   const auto& ppo = config_.ppo;
   if (ppo.steps_per_iteration <= 0 || ppo.minibatch_size <= 0 || ppo.epochs <= 0) {
     throw std::invalid_argument("Trainer: steps_per_iteration, minibatch_size and epochs must be positive");
@@ -271,15 +420,50 @@ Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
         "critic_q or "
         "rcbc.correction_checkpoint");
   }
+  if (alg == Algorithm::Rcbc && config_.rcbc.estimate == ConstraintEstimate::DeterministicReturn &&
+      (config_.rcbc.multiplier != MultiplierKind::Global || !config_.rcbc.correction_checkpoint.empty() ||
+       !config_.rcbc.alpha_samples.empty())) {
+    throw std::invalid_argument(
+        "Trainer: rcbc.estimate deterministic_return gives one global estimate: it needs rcbc.multiplier "
+        "global, no rcbc.correction_checkpoint and no rcbc.alpha_samples");
+  }
+  if (config_.rcbc.estimate_episodes < 1 || config_.rcbc.estimate_every < 1) {
+    throw std::invalid_argument("Trainer: rcbc.estimate_episodes and rcbc.estimate_every must be >= 1");
+  }
   if (alg == Algorithm::PpoRs && !config_.reward_shaping) {
     throw std::invalid_argument("Trainer: ppo_rs needs TrainerConfig::reward_shaping");
   }
   const envs::Space obs_space = env.observationSpace();
   const envs::Space act_space = env.actionSpace();
-  m.env_rng.seed(deriveSeed(config_.seed, 1));
-  m.policy_rng.seed(deriveSeed(config_.seed, 2));
+  const int num_collectors = static_cast<int>(envs.size());
+  if (ppo.steps_per_iteration < num_collectors) {
+    throw std::invalid_argument("Trainer: " + std::to_string(num_collectors) +
+                                " envs need ppo.steps_per_iteration >= " + std::to_string(num_collectors));
+  }
+  m.collectors.resize(num_collectors);
+  for (int i = 0; i < num_collectors; ++i) {
+    Collector& c = m.collectors[i];
+    if (envs[i] == nullptr) throw std::invalid_argument("Trainer: env " + std::to_string(i) + " is null");
+    for (int j = 0; j < i; ++j) {
+      if (envs[j] == envs[i])
+        throw std::invalid_argument("Trainer: env " + std::to_string(i) + " is passed twice");
+    }
+    if (!sameSpace(envs[i]->observationSpace(), obs_space) || !sameSpace(envs[i]->actionSpace(), act_space) ||
+        envs[i]->name() != env.name()) {
+      throw std::invalid_argument("Trainer: env " + std::to_string(i) + " (" + envs[i]->name() +
+                                  ") differs from env 0 (" + env.name() + ") in name or spaces");
+    }
+    c.index = i;
+    c.env = envs[i];
+    // Collector 0: the single-env trainer's streams; others: streams derived from those and i.
+    auto stream = [&](std::uint64_t s) {
+      return i == 0 ? deriveSeed(config_.seed, s) : deriveSeed(deriveSeed(config_.seed, s), i);
+    };
+    c.env_rng.seed(stream(1));
+    c.policy_rng.seed(stream(2));
+    c.alpha_rng.seed(stream(7));
+  }
   m.batch_rng.seed(deriveSeed(config_.seed, 4));
-  m.alpha_rng.seed(deriveSeed(config_.seed, 7));
   Rng init_rng(deriveSeed(config_.seed, 3));
 
   if (alg == Algorithm::Rcbc && !config_.rcbc.correction_checkpoint.empty()) {
@@ -382,7 +566,7 @@ Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
   m.adam = nn::Adam<float>(policy_.numParameters(), adam_cfg);
   m.grad.resize(policy_.numParameters());
   m.buffer.reset(policy_.inputSize(), policy_.actionSize(), ppo.steps_per_iteration);
-  m.raw_action.resize(policy_.actionSize());
+  for (Collector& c : m.collectors) c.raw_action.resize(policy_.actionSize());
   m.perm.resize(ppo.steps_per_iteration);
   m.pair_alpha.assign(ppo.steps_per_iteration, 0);
 }
@@ -398,6 +582,7 @@ void Trainer::setAlpha(double alpha) {
   policy_.setAlpha(alpha);
 }
 double Trainer::alpha() const { return impl_->alpha; }
+int Trainer::numEnvs() const { return static_cast<int>(impl_->collectors.size()); }
 double Trainer::threshold() const { return impl_->alpha * config_.rcbc.r_max; }
 
 double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const {
@@ -424,7 +609,9 @@ double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state)
 }
 
 EvaluationResult Trainer::evaluate(envs::Env& env, int episodes, std::uint64_t seed, int max_steps) {
-  if (&env == &env_) impl_->need_reset = true;
+  for (Collector& c : impl_->collectors) {
+    if (&env == c.env) c.need_reset = true;
+  }
   return evaluatePolicy(policy_, env, episodes, seed, max_steps);
 }
 
@@ -448,107 +635,98 @@ IterationStats Trainer::iterate() {
   const auto t_collect = Clock::now();
 
   // ---- Collection -------------------------------------------------------------------------
+  const bool correcting_episodes = correcting && rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
+  if (correcting) m.q_old.resize(T);
+  const int N = static_cast<int>(m.collectors.size());
+  for (int i = 0, begin = 0; i < N; ++i) {
+    Collector& c = m.collectors[i];
+    c.begin = begin;
+    c.end = begin + T / N + (i < T % N ? 1 : 0);
+    begin = c.end;
+    c.finished_returns.clear();
+    c.finished_discounted.clear();
+    c.finished_old_value.clear();
+    c.finished_lengths.clear();
+    c.finished_alpha.clear();
+    c.finished_ids.clear();
+    c.metric_sums.assign(stats.metric_names.size(), 0.0);
+    c.divergences = 0;
+    c.error = nullptr;
+    buf.cut[c.end - 1] = i + 1 < N ? 1 : 0;
+    if (i > 0) {
+      if (c.policy == nullptr) {
+        c.policy = std::make_unique<Policy>(policy_);
+      } else {
+        *c.policy = policy_;
+      }
+      if (correcting && c.old_policy == nullptr) c.old_policy = std::make_unique<Policy>(*m.old_policy);
+      c.observations.resize(obs_size, c.end - c.begin);
+      c.observed = 0;
+      c.observation_states.clear();
+    }
+  }
+  auto run_collector = [&](Collector& c) {
+    try {
+      Policy& p = c.index == 0 ? policy_ : *c.policy;
+      const Policy* old = !correcting ? nullptr : (c.index == 0 ? m.old_policy.get() : c.old_policy.get());
+      m.collect(c, p, old, config_, N, tabular, correcting_episodes);
+    } catch (...) {
+      c.error = std::current_exception();
+    }
+  };
+  if (N == 1) {
+    run_collector(m.collectors[0]);
+  } else {
+    std::vector<std::thread> threads;
+    threads.reserve(N - 1);
+    for (int i = 1; i < N; ++i) threads.emplace_back(run_collector, std::ref(m.collectors[i]));
+    run_collector(m.collectors[0]);
+    for (auto& th : threads) th.join();
+  }
+  for (const Collector& c : m.collectors) {
+    if (c.error) std::rethrow_exception(c.error);
+  }
+  buf.size = T;
+  // Merge in collector order (deterministic for a fixed seed and number of envs).
   std::vector<double> finished_returns;
   std::vector<int> finished_lengths;
   std::vector<double> finished_discounted;
   std::unordered_map<long long, double> finished_by_id;      // the constraint's return per episode
   std::unordered_map<long long, double> finished_old_value;  // correction: V_old(s0) per episode
-  const bool correcting_episodes = correcting && rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
   std::vector<int> finished_alpha;
-  if (correcting) m.q_old.resize(T);
-  buf.size = 0;
-  for (int t = 0; t < T; ++t) {
-    if (m.need_reset) {
-      env_.reset(m.env_rng, m.step);
-      m.need_reset = false;
-      m.episode_return = 0.0;
-      m.episode_discounted_return = 0.0;
-      m.episode_discount = 1.0;
-      m.episode_length = 0;
-      ++m.episode_id;
-      if (correcting_episodes) {
-        m.old_policy->makeInputs(m.step.observation, m.old_input);
-        m.episode_old_value = m.old_policy->value(m.old_input);
-      }
-      if (m.samplingAlpha())
-        m.episode_alpha = uniformIndex(m.alpha_rng, static_cast<int>(m.alpha_samples.size()));
+  for (Collector& c : m.collectors) {
+    for (std::size_t e = 0; e < c.finished_returns.size(); ++e) {
+      finished_returns.push_back(c.finished_returns[e]);
+      finished_lengths.push_back(c.finished_lengths[e]);
+      finished_discounted.push_back(c.finished_discounted[e]);
+      finished_by_id[c.finished_ids[e]] = rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn
+                                              ? c.finished_discounted[e]
+                                              : c.finished_returns[e];
+      finished_alpha.push_back(c.finished_alpha[e]);
+      if (correcting_episodes) finished_old_value[c.finished_ids[e]] = c.finished_old_value[e];
     }
-    if (policy_.config().normalize_observations) policy_.normalizer().update(m.step.observation);
-    if (tabular && m.step.discrete_state >= 0) {
-      m.observation_states.emplace(observationKey(m.step.observation), m.step.discrete_state);
-    }
-    policy_.makeInputs(m.step.observation, m.inputAlpha(), m.step_input);
-    double log_prob = 0.0, value = 0.0;
-    policy_.act(m.step_input, m.policy_rng, false, m.env_action, m.raw_action, log_prob, value);
-    buf.inputs.col(t) = m.step_input.col(0);
-    buf.actions.col(t) = m.raw_action;
-    buf.log_probs[t] = static_cast<float>(log_prob);
-    buf.values[t] = static_cast<float>(value);
-    buf.discrete_states[t] = m.step.discrete_state;
-    buf.episode_ids[t] = m.episode_id;
-    m.pair_alpha[t] = m.episode_alpha;
-    if (correcting) {
-      // Q_old(s,a) = r + gamma V_old(s'): the old critic with the old (frozen) normaliser.
-      m.old_policy->makeInputs(m.step.observation, m.old_input);
-    }
-
-    env_.step(m.env_action, m.step);
-    ++m.episode_length;
-    const double reward = m.step.reward;
-    double learning_reward = reward;
-    if (alg == Algorithm::PpoRs) learning_reward += config_.reward_shaping(m.step);
-    buf.rewards[t] = static_cast<float>(learning_reward);
-    buf.env_rewards[t] = static_cast<float>(reward);
-    m.episode_return += reward;
-    m.episode_discounted_return += m.episode_discount * reward;
-    m.episode_discount *= ppo.gamma;
-    for (std::size_t k = 0; k < stats.metric_means.size() && k < m.step.metrics.size(); ++k) {
-      stats.metric_means[k] += m.step.metrics[k];
-    }
-    if (m.step.diverged) ++stats.divergences;
-    const bool terminated = m.step.terminated || m.step.diverged;
-    const bool truncated =
-        !terminated &&
-        (m.step.truncated || (ppo.max_episode_steps > 0 && m.episode_length >= ppo.max_episode_steps));
-    buf.terminated[t] = terminated;
-    buf.truncated[t] = truncated;
-    buf.next_values[t] = 0.0f;
-    if (truncated) {
-      policy_.makeInputs(m.step.observation, m.inputAlpha(), m.step_input);
-      buf.next_values[t] = static_cast<float>(policy_.value(m.step_input));
-    }
-    if (correcting) {
-      double v_next = 0.0;
-      if (!terminated) {
-        m.old_policy->makeInputs(m.step.observation, m.old_input);
-        v_next = m.old_policy->value(m.old_input);
-      }
-      m.q_old[t] = static_cast<float>(reward + ppo.gamma * v_next);
-    }
-    buf.size = t + 1;
-    if (terminated || truncated) {
-      finished_returns.push_back(m.episode_return);
-      finished_lengths.push_back(m.episode_length);
-      finished_discounted.push_back(m.episode_discounted_return);
-      finished_by_id[m.episode_id] = rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn
-                                         ? m.episode_discounted_return
-                                         : m.episode_return;
-      finished_alpha.push_back(m.episode_alpha);
-      if (correcting_episodes) finished_old_value[m.episode_id] = m.episode_old_value;
-      m.need_reset = true;
+    for (std::size_t k = 0; k < stats.metric_means.size(); ++k) stats.metric_means[k] += c.metric_sums[k];
+    stats.divergences += c.divergences;
+    if (c.index > 0) {
+      for (int j = 0; j < c.observed; ++j) policy_.normalizer().update(c.observations.col(j));
+      for (auto& [key, state] : c.observation_states) m.observation_states.emplace(std::move(key), state);
     }
   }
-  // Bootstrap values of non-final steps.
-  for (int t = 0; t < T; ++t) {
-    if (buf.episodeEnds(t)) continue;
-    if (t + 1 < T) {
-      buf.next_values[t] = buf.values[t + 1];
-    } else {
-      policy_.makeInputs(m.step.observation, m.inputAlpha(), m.step_input);
-      buf.next_values[t] = static_cast<float>(policy_.value(m.step_input));
-    }
+  // Deterministic constraint estimate: the policy that collected this iteration, mean action,
+  // on the training env (its episode in progress is abandoned); every step counts.
+  stats.estimate_return = kNaN;
+  const bool deterministic_estimate =
+      rcbc && rc.estimate == ConstraintEstimate::DeterministicReturn && iteration_ % rc.estimate_every == 0;
+  if (deterministic_estimate) {
+    const EvaluationResult e =
+        evaluatePolicy(policy_, env_, rc.estimate_episodes,
+                       deriveSeed(deriveSeed(config_.seed, 8), iteration_), ppo.max_episode_steps);
+    m.collectors[0].need_reset = true;
+    for (int length : e.lengths) stats.estimate_steps += length;
+    stats.divergences += e.divergences;
+    stats.estimate_return = e.meanReturn();
   }
-  env_steps_ += T;
+  env_steps_ += T + stats.estimate_steps;
   for (double& v : stats.metric_means) v /= T;
   stats.env_steps = env_steps_;
   stats.episodes = static_cast<int>(finished_returns.size());
@@ -612,15 +790,18 @@ IterationStats Trainer::iterate() {
   }
 
   if (ppo.normalize_rewards) {
-    // Sequential over the rollout, carrying the discounted return across iterations.
+    // Sequential over each collector's slice, carrying its env's discounted return across
+    // iterations; one set of statistics.
     Eigen::Matrix<double, 1, 1> ret;
-    for (int t = 0; t < T; ++t) {
-      m.running_return = m.running_return * ppo.gamma + buf.rewards[t];
-      ret(0) = m.running_return;
-      m.return_stats.update(ret);
-      const double scale = 1.0 / std::sqrt(m.return_stats.variance()[0] + 1e-8);
-      buf.rewards[t] = static_cast<float>(std::clamp(buf.rewards[t] * scale, -10.0, 10.0));
-      if (buf.episodeEnds(t)) m.running_return = 0.0;
+    for (Collector& c : m.collectors) {
+      for (int t = c.begin; t < c.end; ++t) {
+        c.running_return = c.running_return * ppo.gamma + buf.rewards[t];
+        ret(0) = c.running_return;
+        m.return_stats.update(ret);
+        const double scale = 1.0 / std::sqrt(m.return_stats.variance()[0] + 1e-8);
+        buf.rewards[t] = static_cast<float>(std::clamp(buf.rewards[t] * scale, -10.0, 10.0));
+        if (buf.episodeEnds(t)) c.running_return = 0.0;
+      }
     }
   }
   buf.computeAdvantages(ppo.gamma, ppo.gae_lambda);
@@ -689,6 +870,8 @@ IterationStats Trainer::iterate() {
       q_sum += buf.returns[t];
     }
     stats.constraint = q_sum / T - stats.threshold;
+  } else if (rcbc && rc.estimate == ConstraintEstimate::DeterministicReturn) {
+    stats.constraint = stats.estimate_return - stats.threshold;  // NaN between estimates
   } else {
     if (!finished_returns.empty()) {
       double g = stats.mean_episode_return;
@@ -800,7 +983,8 @@ IterationStats Trainer::iterate() {
   coef.value_coef = ppo.value_coef;
   coef.entropy_coef = ppo.entropy_coef;
   const int mbs = std::min(ppo.minibatch_size, T);
-  double sum_policy = 0, sum_value = 0, sum_entropy = 0, sum_bc = 0, sum_kl = 0, sum_clip = 0;
+  double sum_policy = 0, sum_value = 0, sum_entropy = 0, sum_bc = 0, sum_kl = 0, sum_clip = 0, sum_trim = 0;
+  m.bc.trim = rcbc ? rc.bc_trim : 0.0;
   int batches = 0;
   for (int epoch = 0; epoch < ppo.epochs; ++epoch) {
     for (int i = 0; i < T; ++i) m.perm[i] = i;
@@ -870,6 +1054,7 @@ IterationStats Trainer::iterate() {
       sum_value += r.value_loss;
       sum_entropy += r.entropy;
       sum_bc += r.bc_nll;
+      sum_trim += r.bc_trimmed;
       sum_kl += r.approx_kl;
       sum_clip += r.clip_fraction;
       ++batches;
@@ -879,6 +1064,7 @@ IterationStats Trainer::iterate() {
   stats.value_loss = sum_value / batches;
   stats.entropy = sum_entropy / batches;
   stats.bc_loss = with_bc ? sum_bc / batches : kNaN;
+  stats.bc_trimmed = with_bc ? sum_trim / batches : 0.0;
   if (!with_bc && use_demos) {
     Eigen::RowVectorXf lp;
     policy_.logProbs(m.demo_inputs, m.demo_actions, lp);
@@ -888,7 +1074,7 @@ IterationStats Trainer::iterate() {
   stats.clip_fraction = sum_clip / batches;
   stats.update_seconds = secondsSince(t_update);
   const double wall = stats.collect_seconds + stats.update_seconds;
-  stats.steps_per_second = wall > 0 ? T / wall : 0.0;
+  stats.steps_per_second = wall > 0 ? static_cast<double>(T + stats.estimate_steps) / wall : 0.0;
   return stats;
 }
 
@@ -955,7 +1141,7 @@ void Trainer::load(const std::string& path) {
   setAlpha(cp.metaDouble("alpha"));
   iteration_ = static_cast<int>(cp.metaDouble("iteration"));
   env_steps_ = static_cast<long long>(cp.metaDouble("env_steps"));
-  m.need_reset = true;
+  for (Collector& c : m.collectors) c.need_reset = true;
 }
 
 }  // namespace rcbc::rl

@@ -157,10 +157,13 @@ const std::map<std::string, Setter>& setters() {
     m["rcbc.r_max"] = realField(RCBC_FIELD(double, rcbc.r_max), -kBig, kBig);
     m["rcbc.estimate"] =
         enumField(RCBC_FIELD(ConstraintEstimate, rcbc.estimate), constraintEstimateFromString);
+    m["rcbc.estimate_episodes"] = intField(RCBC_FIELD(int, rcbc.estimate_episodes), 1, 1000);
+    m["rcbc.estimate_every"] = intField(RCBC_FIELD(int, rcbc.estimate_every), 1, kMaxInt);
     m["rcbc.multiplier"] = enumField(RCBC_FIELD(MultiplierKind, rcbc.multiplier), multiplierKindFromString);
     m["rcbc.normalization"] =
         enumField(RCBC_FIELD(ConstraintNormalization, rcbc.normalization), constraintNormalizationFromString);
     m["rcbc.bc_minibatch_size"] = intField(RCBC_FIELD(int, rcbc.bc_minibatch_size), 1, kMaxInt);
+    m["rcbc.bc_trim"] = realField(RCBC_FIELD(double, rcbc.bc_trim), 0, 1e3);
     m["rcbc.bc_label_smoothing"] = realField(RCBC_FIELD(double, rcbc.bc_label_smoothing), 0, 1);
     m["rcbc.multiplier_hidden"] = sizesField(RCBC_FIELD(std::vector<int>, rcbc.multiplier_hidden));
     m["rcbc.multiplier_learning_rate"] =
@@ -182,7 +185,8 @@ const std::map<std::string, Setter>& setters() {
     m["gail.learning_rate"] = realField(RCBC_FIELD(double, gail.learning_rate), 0, 1, true);
     m["gail.epochs"] = intField(RCBC_FIELD(int, gail.epochs), 1, 1000);
     m["gail.minibatch_size"] = intField(RCBC_FIELD(int, gail.minibatch_size), 1, kMaxInt);
-    m["constrain2.epsilon"] = realField(RCBC_FIELD(double, constrain2.epsilon), 0, kBig);
+    // Negative allowed: a Gaussian policy's NLL is negative once its std is small (it is not a KL >= 0).
+    m["constrain2.epsilon"] = realField(RCBC_FIELD(double, constrain2.epsilon), -kBig, kBig);
     m["constrain2.bc_minibatch_size"] = intField(RCBC_FIELD(int, constrain2.bc_minibatch_size), 1, kMaxInt);
     addLagrange(m, "constrain2.multiplier.",
                 [](TrainerConfig& c) -> LagrangeConfig& { return c.constrain2.multiplier; });
