@@ -67,7 +67,8 @@ struct Drive {
   double max_abs_track_position = 0.0, damage = 0.0;
   double episode_return = 0.0;
   int episode_steps = 0;
-  std::string episode_end;  // "time limit", "off track", ..., "bag ended"
+  long long missing_ticks = 0;  // gaps in the recorded ticks (rosbag dropped states)
+  std::string episode_end;      // "time limit", "off track", ..., "bag ended"
   std::vector<double> steering;
   rcbc::metrics::Smoothness smooth;
 };
@@ -160,6 +161,9 @@ Drive readDrive(const std::string& name, const std::string& path, const Options&
     const auto it = applied.find(static_cast<std::int64_t>(s.header.stamp.toNSec()));
     if (it != applied.end()) d.steering.push_back(it->second);
   }
+  for (int k = 1; k < d.lap_steps; ++k)
+    if (states[k].tick > states[k - 1].tick + 1)
+      d.missing_ticks += static_cast<long long>(states[k].tick - states[k - 1].tick - 1);
   d.avg_speed = speed_sum / std::max(1, d.lap_steps);
   d.max_speed = max_speed;
   if (d.steering.size() >= 2) d.smooth = rcbc::metrics::smoothness(d.steering, o.sample_rate, o.deadband);
@@ -228,7 +232,7 @@ void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& t
     std::ofstream csv(o.output / "drives.csv");
     csv << "name,bag,lap_completed,lap_time_s,lap_steps,avg_speed_mps,max_speed_mps,distance_m,"
            "episode_return,episode_steps,episode_end,mean_abs_steer_change,sign_changes,"
-           "sign_changes_per_s,caps_sm,share_near_lock,max_abs_track_position,damage\n";
+           "sign_changes_per_s,caps_sm,share_near_lock,max_abs_track_position,damage,missing_ticks\n";
     for (const auto& d : drives) {
       csv << d.name << "," << d.bag << "," << (d.lap_completed ? 1 : 0) << "," << fmt(d.lap_time, 3) << ","
           << d.lap_steps << "," << fmt(d.avg_speed, 4) << "," << fmt(d.max_speed, 4) << ","
@@ -236,7 +240,7 @@ void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& t
           << d.episode_end << "," << fmt(d.smooth.mean_abs_change, 6) << "," << d.smooth.sign_changes << ","
           << fmt(d.smooth.sign_changes_per_second, 4) << "," << fmt(d.smooth.caps_sm, 6) << ","
           << fmt(d.smooth.share_near_limit, 4) << "," << fmt(d.max_abs_track_position, 3) << ","
-          << fmt(d.damage, 1) << "\n";
+          << fmt(d.damage, 1) << "," << d.missing_ticks << "\n";
     }
   }
   {
@@ -280,6 +284,12 @@ void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& t
        << " | " << fmt(d.smooth.caps_sm, 4) << " | " << fmt(100.0 * d.smooth.share_near_limit, 1) << " % | "
        << fmt(d.max_abs_track_position, 2) << " | " << fmt(d.damage, 0) << " |\n";
   }
+  for (const auto& d : drives)
+    if (d.missing_ticks > 0)
+      md << "\n**Warning:** the bag of " << d.name << " misses " << d.missing_ticks
+         << " tick(s) of its lap (rosbag dropped messages: record at a lower real_time_factor); its figures "
+            "are "
+            "approximate.\n";
   md << "\n![steering traces](torcs_steering.png)\n\n";
   if (!targets.empty()) {
     int failed = 0;
@@ -359,6 +369,10 @@ int main(int argc, char** argv) {
                 << fmt(d.smooth.sign_changes_per_second, 3) << std::setw(10) << fmt(d.smooth.caps_sm, 4)
                 << "\n";
     }
+    for (const auto& d : drives)
+      if (d.missing_ticks > 0)
+        std::cout << "warning: " << d.name << ": " << d.missing_ticks << " tick(s) of the lap missing in "
+                  << d.bag << " (rosbag dropped messages)\n";
     int failed = 0;
     for (const auto& t : targets) {
       std::cout << (t.pass ? "  met     " : "  MISSED  ") << t.what << ": " << t.detail << "\n";
