@@ -364,6 +364,7 @@ ScrAction TorcsBridge::chooseAction(const ScrState& state, const ros::Time& now)
           recent, heard.c_str(), params_.command_timeout, kPublisherMemoryWall);
     else if (!conflict && !conflict_.empty())
       ROS_WARN("torcs_bridge: only one vehicle/command publisher left (%s): following it", heard.c_str());
+    if (conflict != !conflict_.empty()) report_now_ = true;  // operators see it at once
     conflict_ = conflict ? heard : "";
     if (conflict) ++counters_.conflict_actions;
     if (has_command_ && command_valid_ && command_receipt_sim_s_ >= 0 && !conflict &&
@@ -554,6 +555,10 @@ void TorcsBridge::run() {
             !master_watch_->lost())
           waitForAnswer(stamp);
         const ScrAction action = chooseAction(state, stamp);
+        if (report_now_) {
+          report_now_ = false;
+          updater_.force_update();
+        }
         client_->sendAction(action);
         rcbc::VehicleCommand applied;
         applied.header.stamp = stamp;

@@ -189,6 +189,7 @@ class TorcsBridge {
   // Publisher (callerid) -> simulated and wall time of its latest command (two at once: conflict).
   std::map<std::string, std::pair<double, ros::WallTime>> publishers_;
   std::string conflict_;                // the conflicting publishers while the conflict lasts, else ""
+  bool report_now_ = false;             // publish /diagnostics now (a conflict began or ended)
   double command_receipt_sim_s_ = 0.0;  // simulated time when it was received
   ros::WallTime command_receipt_wall_;
   double published_sim_s_ = -1.0;  // sim time of the last published state
