@@ -141,10 +141,12 @@ struct RcbcConfig {
   std::string correction_checkpoint;
   // Alpha-conditioned training (beyond the paper): non-empty with policy.alpha_conditioned,
   // each training episode draws its alpha uniformly from this list, the policy input carries
-  // it, and there is one global lambda per entry (multiplier state k <-> alpha_samples[k]),
-  // updated from the episodes run with that alpha. BC pairs get a random entry's alpha and
-  // weight. One network then covers every listed threshold and setAlpha() (deployment,
-  // evaluation) switches between them at once. Global multiplier only, no correction.
+  // it, and each entry has its own lambda (global: multiplier state k <-> alpha_samples[k];
+  // tabular: state k * cells + s), updated from the episodes run with that alpha against its
+  // own threshold alpha_k * r_max (with rcbc.estimate episode_return or
+  // discounted_episode_return). BC pairs get a random entry's alpha and weight. One network
+  // then covers every listed threshold and setAlpha() (deployment, evaluation) switches between
+  // them at once. Global or tabular multiplier, no correction.
   std::vector<double> alpha_samples;
 };
 
@@ -254,8 +256,8 @@ class Trainer {
   const TrainerConfig& config() const { return config_; }
   Policy& policy() { return policy_; }
   const Policy& policy() const { return policy_; }
-  // Global or tabular multiplier (RCBC), one entry per alpha_samples value (alpha-conditioned
-  // training), or mu (Constrain2).
+  // Global or tabular multiplier (RCBC; alpha-conditioned training: one entry, or one table, per
+  // alpha_samples value), or mu (Constrain2).
   const LagrangeMultiplier& multiplier() const { return multiplier_; }
   // lambda(s) for any kind: global value, table entry of discrete_state, or the network at obs
   // (alpha-conditioned training: the entry of the alpha_samples value nearest to alpha()).

@@ -213,7 +213,10 @@ struct Trainer::Impl {
   // Alpha-conditioned training: the alpha list and the alpha index of every stored step.
   std::vector<double> alpha_samples;
   std::vector<int> pair_alpha;
+  int lambda_cells = 1;  // alpha-conditioned: multiplier entries per alpha (cells if tabular, else 1)
   bool samplingAlpha() const { return !alpha_samples.empty(); }
+  // The multiplier entry of alpha entry k in discrete state s (s < 0 or global: the alpha's first).
+  int alphaLambdaIndex(int k, int s) const { return k * lambda_cells + (lambda_cells > 1 && s >= 0 ? s : 0); }
   double inputAlpha(const Collector& c) const {
     return samplingAlpha() ? alpha_samples[c.episode_alpha] : alpha;
   }
@@ -271,6 +274,14 @@ struct Trainer::Impl {
               std::min(std::max(static_cast<double>(actions(i, j)), space.low[i]), space.high[i]));
         }
       }
+    }
+  }
+  // Tabular multipliers: the discrete state of each demonstrated observation, once visited.
+  void resolveDemoStates(const Eigen::MatrixXd& obs) {
+    for (Eigen::Index j = 0; j < obs.cols(); ++j) {
+      if (demo_states[j] >= 0) continue;
+      const auto it = observation_states.find(observationKey(obs.col(j)));
+      if (it != observation_states.end()) demo_states[j] = it->second;
     }
   }
   // Collects c's slice of the buffer with `policy` (the trainer's for collector 0, else c's copy)
@@ -486,10 +497,10 @@ Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& confi
   policy_.setAlpha(m.alpha);
   if (!config_.rcbc.alpha_samples.empty()) {
     if (alg != Algorithm::Rcbc || !policy_.config().alpha_conditioned ||
-        config_.rcbc.multiplier != MultiplierKind::Global || m.old_policy != nullptr) {
+        config_.rcbc.multiplier == MultiplierKind::Network || m.old_policy != nullptr) {
       throw std::invalid_argument(
-          "Trainer: rcbc.alpha_samples needs algorithm rcbc, policy.alpha_conditioned, the global multiplier "
-          "and no correction checkpoint");
+          "Trainer: rcbc.alpha_samples needs algorithm rcbc, policy.alpha_conditioned, the global or tabular "
+          "multiplier and no correction checkpoint");
     }
     for (double a : config_.rcbc.alpha_samples) {
       if (!std::isfinite(a) || a < 0.0)
@@ -529,7 +540,10 @@ Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& confi
   if (alg == Algorithm::Constrain2) {
     multiplier_ = LagrangeMultiplier(1, config_.constrain2.multiplier);
   } else if (m.samplingAlpha()) {
-    multiplier_ = LagrangeMultiplier(static_cast<int>(m.alpha_samples.size()), config_.rcbc.lagrange);
+    // One lambda per alpha entry (global) or per (alpha entry, cell) (tabular): index k * S + s.
+    m.lambda_cells = std::max(1, lambda_states);
+    multiplier_ =
+        LagrangeMultiplier(static_cast<int>(m.alpha_samples.size()) * m.lambda_cells, config_.rcbc.lagrange);
   } else {
     multiplier_ = LagrangeMultiplier(std::max(1, lambda_states), config_.rcbc.lagrange);
   }
@@ -600,7 +614,8 @@ double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state)
         best = k;
       }
     }
-    return multiplier_.value(best);
+    if (impl_->lambda_cells > 1 && discrete_state < 0) return multiplier_.config().initial;
+    return multiplier_.value(impl_->alphaLambdaIndex(best, discrete_state));
   }
   if (multiplier_.numStates() > 1) {
     return discrete_state >= 0 ? multiplier_.value(discrete_state) : multiplier_.config().initial;
@@ -819,13 +834,22 @@ IterationStats Trainer::iterate() {
     alpha_c.assign(K, 0.0);
     alpha_count.assign(K, 0);
     double c_sum = 0.0, threshold_sum = 0.0;
+    const bool discounted = rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
     for (std::size_t e = 0; e < finished_returns.size(); ++e) {
       const int k = finished_alpha[e];
       const double r_hat = m.alpha_samples[k] * rc.r_max;
-      alpha_c[k] += finished_returns[e] - r_hat;
+      const double g = discounted ? finished_discounted[e] : finished_returns[e];
+      alpha_c[k] += g - r_hat;
       ++alpha_count[k];
-      c_sum += finished_returns[e] - r_hat;
+      c_sum += g - r_hat;
       threshold_sum += r_hat;
+    }
+    // Tabular: each pair's C against its own episode's threshold alpha_k * r_max.
+    if (tabular) {
+      for (int t = 0; t < T; ++t) {
+        const auto it = finished_by_id.find(buf.episode_ids[t]);
+        if (it != finished_by_id.end()) pair_c[t] = it->second - m.alpha_samples[m.pair_alpha[t]] * rc.r_max;
+      }
     }
     for (int k = 0; k < K; ++k) {
       double sk = 1.0;
@@ -892,7 +916,27 @@ IterationStats Trainer::iterate() {
   if (!(scale > 1e-12)) scale = 1.0;
 
   if (rcbc) {
-    if (m.samplingAlpha()) {
+    if (m.samplingAlpha() && tabular) {
+      std::vector<double> c_sum(multiplier_.numStates(), 0.0);
+      std::vector<int> count(multiplier_.numStates(), 0);
+      for (int t = 0; t < T; ++t) {
+        const int s = buf.discrete_states[t];
+        if (s < 0 || !std::isfinite(pair_c[t])) continue;
+        const int k = m.pair_alpha[t];
+        const int i = m.alphaLambdaIndex(k, s);
+        double sk = 1.0;
+        if (rc.normalization == ConstraintNormalization::RMax) sk = std::abs(rc.r_max);
+        if (rc.normalization == ConstraintNormalization::Threshold)
+          sk = std::abs(m.alpha_samples[k] * rc.r_max);
+        if (!(sk > 1e-12)) sk = 1.0;
+        c_sum[i] += pair_c[t] / sk;
+        ++count[i];
+      }
+      for (int i = 0; i < multiplier_.numStates(); ++i) {
+        if (count[i] > 0) c_sum[i] /= count[i];
+      }
+      multiplier_.update(c_sum, count);
+    } else if (m.samplingAlpha()) {
       multiplier_.update(alpha_c, alpha_count);
     } else if (tabular) {
       std::vector<double> c_sum(multiplier_.numStates(), 0.0);
@@ -949,24 +993,27 @@ IterationStats Trainer::iterate() {
       const auto& zd = m.lambda_net.forward(m.lambda_params.data(), din, m.lambda_cache);
       for (int j = 0; j < D; ++j) m.demo_lambda[j] = static_cast<float>(softplus(zd(0, j)));
     }
+  } else if (m.samplingAlpha()) {
+    for (int t = 0; t < T; ++t) {
+      const int s = buf.discrete_states[t];
+      m.pair_lambda[t] =
+          static_cast<float>(tabular && s < 0 ? multiplier_.config().initial
+                                              : multiplier_.value(m.alphaLambdaIndex(m.pair_alpha[t], s)));
+    }
+    // demo_lambda unused: each BC sample draws its own alpha entry below (tabular: the cell of
+    // the demonstrated state, resolved here).
+    if (tabular) m.resolveDemoStates(demonstrations_->observations());
   } else if (tabular) {
     for (int t = 0; t < T; ++t) {
       const int s = buf.discrete_states[t];
       m.pair_lambda[t] = static_cast<float>(s >= 0 ? multiplier_.value(s) : multiplier_.config().initial);
     }
-    const auto& obs = demonstrations_->observations();
+    m.resolveDemoStates(demonstrations_->observations());
     for (int j = 0; j < D; ++j) {
-      if (m.demo_states[j] < 0) {
-        const auto it = m.observation_states.find(observationKey(obs.col(j)));
-        if (it != m.observation_states.end()) m.demo_states[j] = it->second;
-      }
       // A demonstrated state never visited carries no constraint information: initial lambda.
       m.demo_lambda[j] = static_cast<float>(m.demo_states[j] >= 0 ? multiplier_.value(m.demo_states[j])
                                                                   : multiplier_.config().initial);
     }
-  } else if (m.samplingAlpha()) {
-    for (int t = 0; t < T; ++t) m.pair_lambda[t] = static_cast<float>(multiplier_.value(m.pair_alpha[t]));
-    // demo_lambda unused: each BC sample draws its own alpha entry below.
   } else {
     m.pair_lambda.setConstant(static_cast<float>(multiplier_.value()));
     if (use_demos) m.demo_lambda.setConstant(static_cast<float>(multiplier_.value()));
@@ -1040,7 +1087,10 @@ IterationStats Trainer::iterate() {
           if (m.samplingAlpha()) {
             const int a = uniformIndex(m.batch_rng, static_cast<int>(m.alpha_samples.size()));
             c.inputs(obs_size, k) = static_cast<float>(m.alpha_samples[a]);
-            l = static_cast<float>(multiplier_.value(a));
+            // A demonstrated cell never visited carries no constraint information: initial lambda.
+            l = static_cast<float>(tabular && m.demo_states[j] < 0
+                                       ? multiplier_.config().initial
+                                       : multiplier_.value(m.alphaLambdaIndex(a, m.demo_states[j])));
           } else {
             l = m.demo_lambda[j];
           }
