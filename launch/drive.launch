@@ -14,7 +14,7 @@
   <arg name="port" default="3001" doc="SCR UDP port; 0: any free port"/>
   <arg name="real_time_factor" default="0.0" doc="cap on simulated/wall speed: 1 = real time (to watch), 0 = as fast as possible"/>
   <arg name="exit_at_race_end" default="true" doc="true: end the launch when the race ends"/>
-  <arg name="respawn" default="true" doc="restart policy_node (and the bridge, unless exit_at_race_end) when it exits, e.g. with status 3 after roscore went away"/>
+  <arg name="respawn" default="true" doc="restart policy_node (and the bridge, unless exit_at_race_end) when it dies while roscore lives; after roscore itself went away (exit status 3) restart the whole launch"/>
 
   <include file="$(find rcbc)/launch/torcs.launch">
     <arg name="track" value="$(arg track)"/>

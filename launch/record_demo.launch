@@ -27,8 +27,8 @@
     <arg name="wait_for_subscribers" value="$(eval 2 if driver == 'expert' else 1)"/>
   </include>
 
-  <!-- The expert is stateless: respawned when it exits (status 3: roscore went away). The
-       teleop is not (q quits it on purpose). -->
+  <!-- The expert is stateless: respawned when it dies while roscore lives. The teleop is not
+       (q quits it on purpose). -->
   <node if="$(eval driver == 'expert')" pkg="rcbc" type="expert_driver_node" name="expert_driver" output="screen"
         respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find rcbc)/config/expert_driver.yaml"/>

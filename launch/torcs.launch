@@ -13,7 +13,7 @@
   <arg name="exit_at_race_end" default="false" doc="true: stop the bridge (and this launch) when the race ends"/>
   <arg name="wait_for_subscribers" default="0" doc="hold the race start until vehicle/state has this many subscribers"/>
   <arg name="use_sim_time" default="true" doc="nodes follow the simulated /clock the bridge publishes"/>
-  <arg name="respawn" default="true" doc="restart the bridge when it exits (it exits with status 3 when roscore goes away, after braking the car); ignored with exit_at_race_end (then the bridge is required)"/>
+  <arg name="respawn" default="true" doc="restart the bridge when it dies while roscore lives; ignored with exit_at_race_end (then the bridge is required). When roscore goes away the bridge brakes the car and exits with status 3: restart the whole launch (a new roscore has none of these parameters)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <node pkg="rcbc" type="torcs_bridge_node" name="torcs_bridge" output="screen" required="$(arg exit_at_race_end)"

@@ -9,10 +9,9 @@ int main(int argc, char** argv) {
   // Held outside the try: when the last NodeHandle goes, roscpp shuts down (and rosconsole
   // with it), so a constructor's error would never be printed.
   ros::NodeHandle nh, private_nh("~");
-  // roscore gone: shut down, exit with MasterWatch::kExitCode (roslaunch respawn restarts the node).
+  // roscore gone: shut down, exit with MasterWatch::kExitCode (see MasterWatch).
   rcbc_ros::MasterWatch master_watch("expert_driver",
-                                     "no more commands (the bridge's watchdog brakes the car); exiting "
-                                     "(roslaunch respawn restarts the node once a roscore is back)");
+                                     "no more commands (the bridge's watchdog brakes the car); exiting");
   try {
     rcbc_ros::ExpertDriver driver(nh, private_nh);
     ros::spin();

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     ros::AsyncSpinner spinner(2);  // commands and ~restart; this thread runs the SCR loop
     spinner.start();
     bridge.run();
-    // roscore gone: the bridge braked the car; a non-zero status lets roslaunch respawn it.
+    // roscore gone: the bridge braked the car; exit with MasterWatch's status.
     if (bridge.masterLost()) return rcbc_ros::MasterWatch::kExitCode;
   } catch (const std::exception& e) {
     ROS_FATAL("torcs_bridge: %s", e.what());

@@ -51,7 +51,9 @@ MasterWatch::MasterWatch(std::string node, std::string what_next, std::function<
     std::ostringstream os;
     os << w.node << ": roscore at " << ros::master::getURI() << " is gone (" << w.failed
        << " failed checks over " << (ros::WallTime::now() - w.first_failure).toSec() + w.period_s << " s); "
-       << w.what_next << " with exit status " << kExitCode;
+       << w.what_next << " with exit status " << kExitCode
+       << ". A new roscore starts with an empty parameter server: restart the launch file (a node "
+          "respawned alone would come back with its default parameters)";
     {
       std::lock_guard<std::mutex> lock(w.mutex);
       w.message = os.str();

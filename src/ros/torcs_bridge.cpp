@@ -170,10 +170,9 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
   updater_.add("vehicle/state rate", this, &TorcsBridge::diagnoseRate);
   updater_.add("vehicle/command", this, &TorcsBridge::diagnoseCommands);
   // run() brakes the car to a standstill and returns when roscore goes away.
-  master_watch_ = std::make_unique<MasterWatch>("torcs_bridge",
-                                                "braking the car to a standstill, then exiting (roslaunch "
-                                                "respawn restarts the node once a roscore is back)",
-                                                std::function<void()>{}, MasterWatch::Ending::ByCaller);
+  master_watch_ =
+      std::make_unique<MasterWatch>("torcs_bridge", "braking the car to a standstill, then exiting",
+                                    std::function<void()>{}, MasterWatch::Ending::ByCaller);
 }
 
 bool TorcsBridge::masterLost() const { return master_watch_->lost(); }

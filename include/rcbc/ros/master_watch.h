@@ -10,6 +10,11 @@
 // `on_lost` takes over ending the node (Ending::ByCaller), calls ros::requestShutdown().
 // The node's main() returns exitCode(): kExitCode when the master was lost.
 //
+// respawn and a lost roscore: a new roscore has none of the old one's parameters, so a node
+// respawned by roslaunch would come back with its defaults (tried: the bridge came back on
+// port 3001 with 3 laps). The message therefore asks for the launch file to be restarted;
+// respawn is for a node that died while roscore lives (its parameters are still there).
+//
 // Each node creates one, after ros::init and its NodeHandles. The defaults (0.25 s, 2 checks)
 // notice a lost master within ~0.5-0.75 s.
 #include <atomic>
