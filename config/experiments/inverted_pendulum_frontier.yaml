@@ -20,8 +20,9 @@ common:
 methods:
   # alpha is drawn per episode from alpha_samples; the policy and critic see it as an input and
   # each alpha has its own multiplier (lambda_k) and threshold alpha_k * R_max.
-  # Its own budget: 5 alphas share its episodes; still 2.5x cheaper than the five fixed runs.
-  - {name: rcbc_conditioned, algorithm: rcbc, iterations: 80, policy: {alpha_conditioned: true},
+  # The same 40 iterations as each fixed-alpha run (5x cheaper than the five together); 80
+  # iterations ended farther from the target at every alpha (0.040-0.075, seeds 1-5).
+  - {name: rcbc_conditioned, algorithm: rcbc, policy: {alpha_conditioned: true},
      rcbc: {alpha_samples: [0.2, 0.4, 0.6, 0.8, 1.0]}}
   - {name: rcbc_a0.2, algorithm: rcbc, rcbc: {alpha: 0.2}}
   - {name: rcbc_a0.4, algorithm: rcbc, rcbc: {alpha: 0.4}}
