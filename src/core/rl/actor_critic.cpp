@@ -300,8 +300,18 @@ void ActorCritic<Scalar>::save(nn::Checkpoint& cp, const std::string& prefix) co
 template <typename Scalar>
 ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const std::string& prefix) {
   const std::string where = " in checkpoint '" + cp.path() + "'";
-  const int obs_size = static_cast<int>(cp.metaDouble(prefix + "observation_size"));
-  const int act_size = static_cast<int>(cp.metaDouble(prefix + "action_size"));
+  // Sizes are checked before anything is allocated: a corrupt (or hostile) file with a valid
+  // CRC must not make the loader allocate gigabytes or cast an out-of-range double.
+  auto count = [&](const std::string& key, double max) {
+    const double v = cp.metaDouble(prefix + key);
+    if (!(v >= 1 && v <= max) || v != std::floor(v))
+      throw std::runtime_error("metadata '" + prefix + key + "' = " + cp.meta(prefix + key) +
+                               " is not a count in [1, " + std::to_string(static_cast<long>(max)) + "]" +
+                               where);
+    return static_cast<int>(v);
+  };
+  const int obs_size = count("observation_size", 1e6);
+  const int act_size = count("action_size", 1e6);
   const std::string kind = cp.meta(prefix + "action_kind");
   envs::Space obs = envs::Space::box(Eigen::VectorXd::Constant(obs_size, -INFINITY),
                                      Eigen::VectorXd::Constant(obs_size, INFINITY));
@@ -323,8 +333,28 @@ ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const st
   }
   config.normalize_observations = cp.meta(prefix + "normalize_observations") == "true";
   config.alpha_conditioned = cp.meta(prefix + "alpha_conditioned") == "true";
+  // The actor's weights alone must fit the stored parameter vector (bounded by the file size).
+  const nn::Tensor& stored = cp.tensor(prefix + "parameters");
+  double weights = 0.0;
+  double in = obs_size + (config.alpha_conditioned ? 1 : 0);
+  for (int h : config.hidden_sizes) {
+    if (h < 1 || h > 1000000)
+      throw std::runtime_error("bad hidden_sizes '" + cp.meta(prefix + "hidden_sizes") + "'" + where);
+    weights += in * h;
+    in = h;
+  }
+  weights += in * act_size;
+  if (weights > static_cast<double>(stored.data.size()))
+    throw std::runtime_error("observation_size, action_size and hidden_sizes need over " +
+                             std::to_string(static_cast<long long>(weights)) + " parameters, tensor '" +
+                             prefix + "parameters' holds " + std::to_string(stored.data.size()) + where);
   Rng rng(0);
-  ActorCritic out(obs, act, config, rng);
+  ActorCritic out;
+  try {
+    out = ActorCritic(obs, act, config, rng);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what() + where);
+  }
   const nn::Tensor& p = cp.tensor(prefix + "parameters", out.numParameters(), 1);
   out.parameters_ = p.matrix().template cast<Scalar>();
   out.normalizer_ = nn::RunningNormalizer::load(cp, prefix + "normalizer/");
