@@ -20,22 +20,18 @@ double lowPass(double current, double target, double tau, double dt) {
 
 ExpertDriverParameters readExpertDriverParameters(const ros::NodeHandle& nh) {
   ExpertDriverParameters p;
-  auto num = [&](const char* name, double& v, double lo, double hi, const char* unit) {
-    v = readParameter(nh, name, v);
-    requireInRange(nh, name, v, lo, hi, unit, kWhere);
-  };
-  num("target_speed", p.target_speed, 1.0, 90.0, "m/s");
-  num("min_corner_speed", p.min_corner_speed, 1.0, 90.0, "m/s");
-  num("corner_speed_per_metre", p.corner_speed_per_metre, 0.0, 10.0, "1/s");
-  num("heading_gain", p.heading_gain, 0.0, 10.0, "");
-  num("position_gain", p.position_gain, 0.0, 10.0, "rad");
-  num("steering_time_constant", p.steering_time_constant, 0.0, 5.0, "s");
-  num("max_steering_rate", p.max_steering_rate, 0.01, 100.0, "1/s");
-  num("speed_gain", p.speed_gain, 0.0, 10.0, "s/m");
-  num("cruise_throttle", p.cruise_throttle, 0.0, 1.0, "s/m");
-  num("brake_gain", p.brake_gain, 0.0, 10.0, "s/m");
-  num("brake_deadband", p.brake_deadband, 0.0, 50.0, "m/s");
-  num("pedal_time_constant", p.pedal_time_constant, 0.0, 5.0, "s");
+  readInRange(nh, "target_speed", p.target_speed, 1.0, 90.0, "m/s", kWhere);
+  readInRange(nh, "min_corner_speed", p.min_corner_speed, 1.0, 90.0, "m/s", kWhere);
+  readInRange(nh, "corner_speed_per_metre", p.corner_speed_per_metre, 0.0, 10.0, "1/s", kWhere);
+  readInRange(nh, "heading_gain", p.heading_gain, 0.0, 10.0, "", kWhere);
+  readInRange(nh, "position_gain", p.position_gain, 0.0, 10.0, "rad", kWhere);
+  readInRange(nh, "steering_time_constant", p.steering_time_constant, 0.0, 5.0, "s", kWhere);
+  readInRange(nh, "max_steering_rate", p.max_steering_rate, 0.01, 100.0, "1/s", kWhere);
+  readInRange(nh, "speed_gain", p.speed_gain, 0.0, 10.0, "s/m", kWhere);
+  readInRange(nh, "cruise_throttle", p.cruise_throttle, 0.0, 1.0, "s/m", kWhere);
+  readInRange(nh, "brake_gain", p.brake_gain, 0.0, 10.0, "s/m", kWhere);
+  readInRange(nh, "brake_deadband", p.brake_deadband, 0.0, 50.0, "m/s", kWhere);
+  readInRange(nh, "pedal_time_constant", p.pedal_time_constant, 0.0, 5.0, "s", kWhere);
   if (p.min_corner_speed > p.target_speed)
     throw std::invalid_argument("parameter " + nh.resolveName("min_corner_speed") + " (" +
                                 std::to_string(p.min_corner_speed) + " m/s) exceeds " +

@@ -43,17 +43,13 @@ const char* kHelp =
 
 KeyboardTeleopParameters readKeyboardTeleopParameters(const ros::NodeHandle& nh) {
   KeyboardTeleopParameters p;
-  auto num = [&](const char* name, double& v, double lo, double hi, const char* unit) {
-    v = readParameter(nh, name, v);
-    requireInRange(nh, name, v, lo, hi, unit, kWhere);
-  };
-  num("rate", p.rate, 1.0, 1000.0, "Hz");
-  num("key_timeout", p.key_timeout, 0.02, 5.0, "s");
-  num("throttle", p.throttle, 0.0, 1.0, "");
-  num("brake", p.brake, 0.0, 1.0, "");
-  num("release_brake", p.release_brake, 0.0, 1.0, "");
-  num("max_steering", p.max_steering, 0.0, 1.0, "");
-  num("steering_rate", p.steering_rate, 0.01, 100.0, "1/s");
+  readInRange(nh, "rate", p.rate, 1.0, 1000.0, "Hz", kWhere);
+  readInRange(nh, "key_timeout", p.key_timeout, 0.02, 5.0, "s", kWhere);
+  readInRange(nh, "throttle", p.throttle, 0.0, 1.0, "", kWhere);
+  readInRange(nh, "brake", p.brake, 0.0, 1.0, "", kWhere);
+  readInRange(nh, "release_brake", p.release_brake, 0.0, 1.0, "", kWhere);
+  readInRange(nh, "max_steering", p.max_steering, 0.0, 1.0, "", kWhere);
+  readInRange(nh, "steering_rate", p.steering_rate, 0.01, 100.0, "1/s", kWhere);
   return p;
 }
 

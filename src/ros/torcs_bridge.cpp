@@ -1,4 +1,5 @@
 #include "rcbc/ros/torcs_bridge.h"
+#include "rcbc/common/loopback_port.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -51,27 +52,6 @@ std::string describeExit(const rcbc::torcs::TorcsExit& e) {
   }
   if (e.exited) return "exited with status " + std::to_string(e.code);
   return "ended";
-}
-
-// A UDP port nothing is bound to right now (the kernel's pick), for ~port 0: lets several
-// bridges (tests run side by side) launch TORCS without agreeing on ports.
-int freeUdpPort() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  if (fd < 0)
-    throw std::runtime_error(std::string("cannot open a UDP socket to find a free port: ") +
-                             std::strerror(errno));
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  socklen_t len = sizeof addr;
-  int port = -1;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0)
-    port = ntohs(addr.sin_port);
-  ::close(fd);
-  if (port <= 0) throw std::runtime_error("cannot find a free UDP port; set ~port explicitly");
-  return port;
 }
 
 constexpr const char* kWhere = "config/torcs_bridge.yaml or the launch file";
@@ -144,7 +124,13 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
                                ros::TransportHints().tcpNoDelay());
   restart_srv_ = private_nh_.advertiseService("restart", &TorcsBridge::restartCallback, this);
 
-  if (params_.launch_torcs && params_.port == 0) params_.port = freeUdpPort();
+  if (params_.launch_torcs && params_.port == 0) {
+    try {
+      params_.port = rcbc::freeLoopbackPort(SOCK_DGRAM);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string(e.what()) + "; set ~port explicitly");
+    }
+  }
   rcbc::torcs::ScrClientConfig cc;
   cc.host = params_.launch_torcs ? "127.0.0.1" : params_.host;
   cc.port = params_.port;

@@ -43,6 +43,7 @@
 #include <string>
 #include <vector>
 
+#include "rcbc/common/loopback_port.h"
 #include "rcbc/envs/torcs_env.h"
 #include "rcbc/ros/demonstration_bag_file.h"
 #include "rcbc/ros/policy_node.h"
@@ -89,23 +90,6 @@ Options parse(int argc, char** argv) {
   if (!fs::exists(o.policy))
     usage(("checkpoint " + o.policy + " does not exist; give --policy (a checkpoint of env torcs)").c_str());
   return o;
-}
-
-int freeTcpPort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) throw std::runtime_error(std::string("socket(): ") + std::strerror(errno));
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  socklen_t len = sizeof addr;
-  int port = -1;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0)
-    port = ntohs(addr.sin_port);
-  ::close(fd);
-  if (port <= 0) throw std::runtime_error("cannot find a free TCP port for the ROS master");
-  return port;
 }
 
 // fork + exec with stdout/stderr to `log`; the child dies with this process.
@@ -205,7 +189,7 @@ int main(int argc, char** argv) {
   }
 
   // 2. A private master and the real policy_node.
-  const int master_port = freeTcpPort();
+  const int master_port = rcbc::freeLoopbackPort(SOCK_STREAM);
   const std::string master_uri = "http://127.0.0.1:" + std::to_string(master_port);
   ::setenv("ROS_MASTER_URI", master_uri.c_str(), 1);
   ::setenv("ROS_IP", "127.0.0.1", 1);

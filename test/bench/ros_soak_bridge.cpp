@@ -36,6 +36,7 @@
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
+#include "rcbc/common/loopback_port.h"
 #include "rcbc/ros/expert_driver.h"
 
 namespace {
@@ -95,17 +96,6 @@ std::vector<int> torcsChildrenOf(int parent) {
   for (const auto& [pid, ppid] : processes("torcs-bin"))
     if (ppid == parent) out.push_back(pid);
   return out;
-}
-
-bool udpPortFree(int port) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-  ::close(fd);
-  return ok;
 }
 
 }  // namespace
@@ -269,7 +259,7 @@ int main(int argc, char** argv) {
   int left = 0;
   for (int pid : last_children)
     if (::kill(pid, 0) == 0) ++left;
-  const bool port_free = udpPortFree(port);
+  const bool port_free = rcbc::loopbackPortFree(port, SOCK_DGRAM);
   const double growth = rss_50 > 0 ? 100.0 * (rss_end - rss_50) / rss_50 : 0.0;
 
   std::printf(

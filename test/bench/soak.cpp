@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "rcbc/common/loopback_port.h"
 #include "rcbc/data/demonstration_dataset.h"
 #include "rcbc/envs/torcs_env.h"
 #include "rcbc/rl/trainer.h"
@@ -87,17 +88,6 @@ std::vector<pid_t> torcsChildren() {
   }
   ::closedir(d);
   return out;
-}
-
-bool udpPortFree(int port) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-  ::close(fd);
-  return ok;
 }
 
 std::atomic<long long> g_steps{0};
@@ -244,7 +234,7 @@ int main(int argc, char** argv) {
   watchdog.join();
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   const int children_after = static_cast<int>(torcsChildren().size());
-  const bool port_free = udpPortFree(base_port);
+  const bool port_free = rcbc::loopbackPortFree(base_port, SOCK_DGRAM);
   const bool dir_gone = !std::filesystem::exists(run_dir);
   const int fds_after = openFds();
   const double growth = rss_50_kb > 0 ? 100.0 * (rss_end_kb - rss_50_kb) / rss_50_kb : 0.0;

@@ -30,25 +30,12 @@
 #include <rcbc/VehicleState.h>
 
 #include "../ros/policy_test_checkpoints.h"
+#include "rcbc/common/loopback_port.h"
 #include "rcbc/ros/master_watch.h"
 
 namespace fs = std::filesystem;
 
 namespace {
-
-int freeTcpPort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  int port = -1;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
-    port = ntohs(a.sin_port);
-  ::close(fd);
-  return port;
-}
 
 // The built node: next to this test binary, else under a sourced workspace ($CMAKE_PREFIX_PATH).
 std::string findProgram(const std::string& name) {
@@ -116,7 +103,7 @@ TEST(FaultMasterLost, NodesExitNonZeroAndTheBridgeBrakes) {
   ASSERT_FALSE(bridge_exe.empty() || expert_exe.empty() || policy_exe.empty() || trainer_exe.empty())
       << "torcs_bridge_node, expert_driver_node or policy_node not found next to the test or in "
          "$CMAKE_PREFIX_PATH/lib/rcbc (build the workspace and source devel/setup.bash)";
-  const int port = freeTcpPort();
+  const int port = rcbc::freeLoopbackPort(SOCK_STREAM);
   ASSERT_GT(port, 0);
   const std::string uri = "http://127.0.0.1:" + std::to_string(port);
   const fs::path dir = fs::temp_directory_path() / ("rcbc_fault_master_" + std::to_string(::getpid()));

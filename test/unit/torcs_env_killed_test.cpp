@@ -11,6 +11,7 @@
 
 #include <chrono>
 
+#include "rcbc/common/loopback_port.h"
 #include "rcbc/data/demonstration_dataset.h"
 #include "rcbc/envs/torcs_env.h"
 #include "rcbc/rl/trainer.h"
@@ -22,23 +23,12 @@ using rcbc::envs::TorcsEnvConfig;
 
 namespace {
 
-bool udpPortFree(int port) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-  ::close(fd);
-  return ok;
-}
-
 // A free port of this test's range (3301-3399), starting from one that depends on the pid so
 // concurrent runs rarely probe the same one.
 int freePort() {
   for (int i = 0; i < 99; ++i) {
     const int port = 3301 + static_cast<int>((::getpid() + i) % 99);
-    if (udpPortFree(port)) return port;
+    if (rcbc::loopbackPortFree(port, SOCK_DGRAM)) return port;
   }
   return -1;
 }

@@ -38,4 +38,13 @@ inline void requireInRange(const ros::NodeHandle& nh, const std::string& name, d
   throw std::invalid_argument(os.str());
 }
 
+// readParameter then requireInRange: `value` holds the default on entry and the checked
+// parameter on return.
+template <typename T>
+void readInRange(const ros::NodeHandle& nh, const std::string& name, T& value, double lo, double hi,
+                 const std::string& unit = "", const std::string& where = "") {
+  value = readParameter(nh, name, value);
+  requireInRange(nh, name, static_cast<double>(value), lo, hi, unit, where);
+}
+
 }  // namespace rcbc_ros
