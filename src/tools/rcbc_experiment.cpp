@@ -336,9 +336,9 @@ class ExperimentRunner {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
     trainer.save((out_ / "runs" / (id + ".ckpt")).string(),
                  {{"experiment", x_.name}, {"method", run.method->name}, {"variant", run.variant->name}});
-    const auto final_eval =
-        trainer.evaluate(*eval_env, x_.eval_episodes, rcbc::deriveSeed(run.seed, 999), x_.eval_max_steps);
-    const auto frontier = evaluateFrontier(trainer, config, *eval_env, run.seed);
+    const std::uint64_t final_seed = rcbc::deriveSeed(run.seed, 999);
+    const auto final_eval = trainer.evaluate(*eval_env, x_.eval_episodes, final_seed, x_.eval_max_steps);
+    const auto frontier = evaluateFrontier(trainer, config, *eval_env, final_seed, final_eval);
 
     std::lock_guard<std::mutex> lock(mutex_);
     if (frontier_.is_open()) {
@@ -382,18 +382,21 @@ class ExperimentRunner {
   // alpha-conditioned policy, the own alpha for a fixed-alpha RCBC run, nothing otherwise.
   std::vector<std::pair<double, rcbc::rl::EvaluationResult>> evaluateFrontier(
       rcbc::rl::Trainer& trainer, const rcbc::rl::TrainerConfig& config, rcbc::envs::Env& env,
-      std::uint64_t seed) {
+      std::uint64_t eval_seed, const rcbc::rl::EvaluationResult& final_eval) {
     std::vector<std::pair<double, rcbc::rl::EvaluationResult>> out;
     if (x_.eval_alphas.empty() || config.algorithm != rcbc::rl::Algorithm::Rcbc) return out;
-    // The same evaluation seed at every alpha: the frontier compares policies, not resets.
-    const std::uint64_t eval_seed = rcbc::deriveSeed(seed, 998);
+    // The final evaluation's seed at every alpha (the frontier compares policies, not resets),
+    // so the evaluation at the trained alpha is the final one.
+    const double trained_alpha = trainer.alpha();
     if (!trainer.policy().config().alpha_conditioned) {
-      out.emplace_back(trainer.alpha(),
-                       trainer.evaluate(env, x_.eval_episodes, eval_seed, x_.eval_max_steps));
+      out.emplace_back(trained_alpha, final_eval);
       return out;
     }
-    const double trained_alpha = trainer.alpha();
     for (double a : x_.eval_alphas) {
+      if (a == trained_alpha) {
+        out.emplace_back(a, final_eval);
+        continue;
+      }
       trainer.setAlpha(a);
       out.emplace_back(a, trainer.evaluate(env, x_.eval_episodes, eval_seed, x_.eval_max_steps));
     }
