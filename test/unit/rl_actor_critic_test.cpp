@@ -2,7 +2,9 @@
 // Gaussian and categorical policies; acting, checkpoint round trip and mismatch errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "rcbc/nn/distributions.h"
 #include "rcbc/rl/actor_critic.h"
@@ -138,6 +140,46 @@ TEST(ActorCriticTest, TrimmedBcLeavesOutFarPairsOnly) {
   const int log_std = ac.logStdOffset();
   EXPECT_LT(plain[log_std], 0.0);    // descent raises log-std to cover the far pair
   EXPECT_GT(trimmed[log_std], 0.0);  // the near pairs alone ask for a narrower Gaussian
+}
+
+TEST(ActorCriticTest, BcStdFloorStopsTheGaussianShrinking) {
+  // Demonstrated actions close to the mean ask BC for a narrower Gaussian. With the floor above
+  // the policy's std, the NLL is the one at the floor and BC passes no gradient to the log-std
+  // (the mean's gradient is the floor's); with the floor below the std it changes nothing.
+  rcbc::Rng rng(9);
+  ActorCriticConfig cfg;
+  cfg.hidden_sizes = {8};
+  cfg.initial_log_std = -3.0;  // sigma 0.05
+  ActorCritic<double> ac(box(2, -10, 10), box(2, -1, 1), cfg, rng);
+  const int m = 5;
+  rcbc::rl::BcBatch<double> bc;
+  bc.inputs.resize(ac.inputSize(), m);
+  randomize(bc.inputs, rng);
+  rcbc::nn::MlpCache<double> cache;
+  bc.actions = ac.actor().forward(ac.parameters().data(), bc.inputs, cache);
+  for (int j = 0; j < m; ++j) bc.actions(0, j) += 0.01 * (j - 2);
+  rcbc::rl::LossCoefficients coef;
+  const int log_std = ac.logStdOffset();
+  Eigen::VectorXd plain, floored, at_floor;
+  const auto r_plain = ac.lossAndGradient(nullptr, &bc, coef, plain);
+  EXPECT_GT(plain[log_std], 0.0);  // descent would shrink the std further
+  bc.min_log_std = std::log(0.1);
+  const auto r_floor = ac.lossAndGradient(nullptr, &bc, coef, floored);
+  EXPECT_EQ(floored[log_std], 0.0);
+  EXPECT_EQ(floored[log_std + 1], 0.0);
+  EXPECT_GT(r_floor.bc_nll, r_plain.bc_nll);
+  // Same NLL and mean gradient as a policy whose std sits at the floor without one.
+  ActorCritic<double> wide = ac;
+  wide.parameters().segment(log_std, 2).setConstant(std::log(0.1));
+  bc.min_log_std = -std::numeric_limits<double>::infinity();
+  const auto r_wide = wide.lossAndGradient(nullptr, &bc, coef, at_floor);
+  EXPECT_NEAR(r_floor.bc_nll, r_wide.bc_nll, 1e-12);
+  EXPECT_LT(relativeError(floored.head(log_std), at_floor.head(log_std)), 1e-12);
+  // A floor below the policy's std is inert.
+  bc.min_log_std = std::log(0.01);
+  Eigen::VectorXd low;
+  ac.lossAndGradient(nullptr, &bc, coef, low);
+  EXPECT_LT(relativeError(low, plain), 1e-15);
 }
 
 TEST(ActorCriticTest, ActClipsBoxActionsAndReportsLogProb) {

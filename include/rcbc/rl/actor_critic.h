@@ -10,6 +10,7 @@
 // env receives it clipped to [low, high] (as SB3 does). The deterministic action is the mean,
 // clipped. Discrete actions: the env receives the index as a double.
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,11 @@ struct BcBatch {
   // deviations from the policy mean in any dimension gets weight 0, so a few corrupted pairs
   // (the noisy demonstration's negated actions) cannot widen the Gaussian; 0: plain NLL.
   double trim = 0.0;
+  // Box actions: the NLL uses max(log_std, min_log_std) and passes no gradient to a log-std at
+  // or below the floor: the demonstrator is modelled as acting with at least this noise, so
+  // cloning a deterministic expert cannot shrink the Gaussian towards 0 (NLL -> -inf) and end
+  // the exploration the reward term needs. -inf: plain NLL.
+  double min_log_std = -std::numeric_limits<double>::infinity();
   int size() const { return static_cast<int>(inputs.cols()); }
 };
 

@@ -128,6 +128,10 @@ struct RcbcConfig {
   int bc_minibatch_size = 64;  // demonstrated pairs alongside each PPO minibatch
   // > 0 (Box actions): trimmed BC NLL, see BcBatch::trim (robust to corrupted demonstration pairs).
   double bc_trim = 0.0;
+  // > 0 (Box actions): a floor on the standard deviation the BC NLL sees, in action units (see
+  // BcBatch::min_log_std). Without it, cloning a deterministic expert shrinks the policy's std
+  // without bound and the reward term has nothing left to explore with (TORCS: entropy ~ -9).
+  double bc_min_std = 0.0;
   // Discrete actions: each BC sample's action is replaced by a uniformly drawn one with this
   // probability, i.e. an unbiased sample of the cross-entropy to the label-smoothed demonstration
   // (1 - s) * onehot + s / K. The BC term then stops pulling once pi matches that target, so it

@@ -237,10 +237,11 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
     const Mat& out = actor_.forward(params, bc->inputs, bc_cache_);
     Row& logp = row_a_;
     logp.resize(m);
+    const Vec bc_log_std = log_std.array().max(static_cast<Scalar>(bc->min_log_std));
     if (discrete()) {
       nn::Categorical<Scalar>::logProb(out, bc->actions.row(0), logp);
     } else {
-      nn::DiagGaussian<Scalar>::logProb(out, log_std, bc->actions, logp);
+      nn::DiagGaussian<Scalar>::logProb(out, bc_log_std, bc->actions, logp);
     }
     Row& d_logp = row_b_;
     d_logp.resize(m);
@@ -252,7 +253,7 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
       if (trimming) {
         for (Eigen::Index i = 0; i < out.rows(); ++i) {
           const double z = std::abs(static_cast<double>(bc->actions(i, j) - out(i, j))) /
-                           std::exp(static_cast<double>(log_std[i]));
+                           std::exp(static_cast<double>(bc_log_std[i]));
           if (z > bc->trim) {
             w = 0.0;
             ++trimmed;
@@ -271,7 +272,14 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
       row_d_.setZero(m);
       nn::Categorical<Scalar>::gradient(out, bc->actions.row(0), d_logp, row_d_, d_bc_out_);
     } else {
-      nn::DiagGaussian<Scalar>::logProbGradient(out, log_std, bc->actions, d_logp, d_bc_out_, g_log_std);
+      Vec g_bc_log_std = Vec::Zero(log_std.size());
+      nn::DiagGaussian<Scalar>::logProbGradient(out, bc_log_std, bc->actions, d_logp, d_bc_out_,
+                                                g_bc_log_std);
+      for (Eigen::Index i = 0; i < log_std.size(); ++i) {
+        if (log_std[i] > static_cast<Scalar>(bc->min_log_std)) {  // no pull below the floor
+          g_log_std[i] += g_bc_log_std[i];
+        }
+      }
     }
     actor_.backward(params, bc_cache_, d_bc_out_, g_actor);
   }

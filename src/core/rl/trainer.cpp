@@ -1032,6 +1032,8 @@ IterationStats Trainer::iterate() {
   const int mbs = std::min(ppo.minibatch_size, T);
   double sum_policy = 0, sum_value = 0, sum_entropy = 0, sum_bc = 0, sum_kl = 0, sum_clip = 0, sum_trim = 0;
   m.bc.trim = rcbc ? rc.bc_trim : 0.0;
+  m.bc.min_log_std =
+      rcbc && rc.bc_min_std > 0.0 ? std::log(rc.bc_min_std) : -std::numeric_limits<double>::infinity();
   int batches = 0;
   for (int epoch = 0; epoch < ppo.epochs; ++epoch) {
     for (int i = 0; i < T; ++i) m.perm[i] = i;
