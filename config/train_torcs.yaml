@@ -39,7 +39,12 @@ trainer:
   # weight 1/(1+lambda)) and rises by 0.05 per unit of relative violation per iteration: a
   # faster rule (0.2) reached lambda 4-6 while BC was still learning to drive and ended
   # PPO-like, off the track.
-  rcbc: {alpha: 0.9, r_max: 140000, bc_minibatch_size: 64, lagrange: {initial: 0.0, learning_rate: 0.05}}
+  # bc_min_std 0.1: the BC NLL sees a std of at least 0.1 (action units). Without the floor,
+  # cloning the deterministic expert shrank the std to ~0.003 (entropy -9.3): the reward term
+  # had nothing to explore with and RCBC ended 1.3 % slower than the expert, 0.1 % under R_hat.
+  # With it (seed 1) 35.96 m/s and return 136.5k at 500 iterations; 0.05 was too small (32.9 m/s).
+  rcbc: {alpha: 0.9, r_max: 140000, bc_minibatch_size: 64, bc_min_std: 0.1,
+         lagrange: {initial: 0.0, learning_rate: 0.05}}
   # Constrain2 (Eq. 8): mean BC NLL <= epsilon. The paper's 1e-10 is met here as soon as the
   # Gaussian's std shrinks (its NLL goes negative; it is not a KL >= 0), then mu -> 0 and
   # Constrain2 is plain PPO (measured). -20 lies below any NLL reached (about -9): never met,
