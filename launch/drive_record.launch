@@ -4,12 +4,14 @@
      driver and the recorder listen (the bag starts at tick 1); the launch ends with the race.
        roslaunch rcbc drive_record.launch driver:=policy policy:=$HOME/rcbc_runs/rcbc_torcs.ckpt bag:=/tmp/rcbc.bag
        roslaunch rcbc drive_record.launch driver:=expert bag:=/tmp/expert.bag
+       roslaunch rcbc drive_record.launch policy:=$HOME/rcbc_runs/rcbc_conditioned.ckpt alpha:=0.4 bag:=/tmp/a0.4.bag
        roslaunch rcbc drive_record.launch driver:=expert expert_config:=$PWD/config/expert_driver_fast.yaml laps:=3 real_time_factor:=5 bag:=/tmp/demo.bag
        rosbag compress -j /tmp/demo.bag; cp /tmp/demo.bag bags/torcs_expert_demo.bag   (the shipped demonstration; at 5x no message is dropped)
        then rcbc_drive_report reads the bags (scripts/demo) -->
 <launch>
   <arg name="driver" default="policy" doc="who drives: policy (policy_node with the checkpoint `policy`) or expert (expert_driver_node)"/>
   <arg name="policy" default="$(env HOME)/rcbc_runs/rcbc_torcs.ckpt" doc="checkpoint to drive with when driver is policy (trained on env torcs)"/>
+  <arg name="alpha" default="" doc="policy_node ~alpha: the alpha an alpha-conditioned checkpoint drives at; empty: the checkpoint's trained alpha (a fixed-alpha checkpoint accepts only its own)"/>
   <arg name="expert_config" default="$(find rcbc)/config/expert_driver.yaml" doc="expert_driver_node parameters when driver is expert"/>
   <arg name="bag" default="$(env HOME)/rcbc_drive.bag" doc="output bag (absolute path); overwritten"/>
   <arg name="laps" default="1" doc="race length in laps; the launch ends with the race"/>
@@ -30,11 +32,15 @@
   </include>
   <param name="torcs_bridge/sync_command_wait" type="double" value="$(arg sync_command_wait)"/>
 
-  <node if="$(eval driver == 'policy')" pkg="rcbc" type="policy_node" name="policy" output="screen" required="true">
+  <!-- clear_params: an ~alpha left on the parameter server by an earlier drive (alpha:=...) must not reach
+       the next one under the same roscore -->
+  <node if="$(eval driver == 'policy')" pkg="rcbc" type="policy_node" name="policy" output="screen" required="true"
+        clear_params="true">
     <rosparam command="load" file="$(find rcbc)/config/policy.yaml"/>
     <param name="package_dir" value="$(find rcbc)"/>
     <param name="policy" value="$(arg policy)"/>
     <param name="checkpoint_topic" value=""/>  <!-- drive this checkpoint only -->
+    <param if="$(eval alpha != '')" name="alpha" type="double" value="$(arg alpha)"/>
   </node>
   <node if="$(eval driver == 'expert')" pkg="rcbc" type="expert_driver_node" name="expert_driver" output="screen">
     <rosparam command="load" file="$(arg expert_config)"/>

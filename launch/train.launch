@@ -4,6 +4,8 @@
        roslaunch rcbc train.launch algorithm:=ppo name:=trainer_ppo port:=3151   (a baseline alongside)
        roslaunch rcbc train.launch config:=gridworld                (Grid-World, config/train_gridworld.yaml)
        roslaunch rcbc train.launch config:=inverted_pendulum alpha:=0.9 iterations:=20
+       roslaunch rcbc train.launch alpha_samples:="[0.2, 0.4, 0.6, 0.8, 1.0]" run_name:=rcbc_conditioned
+                                                                    (one alpha-conditioned policy, issue 6)
        rosservice call /trainer/set_alpha 0.5                       (while it trains)
        rostopic echo /trainer/status
      Ctrl-C finishes the iteration, saves a checkpoint and exits. -->
@@ -24,6 +26,7 @@
   <arg name="init_mode" default="correct" doc="with init_checkpoint: correct (RCBC model correction, threshold alpha x Q_old) or resume (continue that run)"/>
   <arg name="alpha_min" default="" doc="smallest alpha ~set_alpha accepts; empty: the config's"/>
   <arg name="alpha_max" default="" doc="largest alpha ~set_alpha accepts; empty: the config's"/>
+  <arg name="alpha_samples" default="" doc="alpha-conditioned RCBC: a YAML list of alphas, e.g. [0.2, 0.4, 0.6, 0.8, 1.0]; each episode draws one, the policy takes it as an input, each has its own multiplier against alpha x R_max (sets trainer/rcbc/alpha_samples and trainer/policy/alpha_conditioned true); empty: one fixed alpha"/>
 
   <node pkg="rcbc" type="trainer_node" name="$(arg name)" output="screen" required="true">
     <rosparam command="load" file="$(find rcbc)/config/train_$(arg config).yaml"/>
@@ -43,5 +46,7 @@
     <param if="$(eval alpha_max != '')" name="alpha_max" type="double" value="$(arg alpha_max)"/>
     <param if="$(eval port != '')" name="env_options/port" type="int" value="$(arg port)"/>
     <param if="$(eval track != '')" name="env_options/track" type="str" value="$(arg track)"/>
+    <rosparam if="$(eval alpha_samples != '')" param="trainer/rcbc/alpha_samples" subst_value="true">$(arg alpha_samples)</rosparam>
+    <param if="$(eval alpha_samples != '')" name="trainer/policy/alpha_conditioned" type="bool" value="true"/>
   </node>
 </launch>
