@@ -16,12 +16,19 @@ common:
   policy: {hidden_sizes: [64, 64], activation: tanh}
   ppo: {steps_per_iteration: 2048, minibatch_size: 256, epochs: 4, learning_rate: 0.001,
         normalize_rewards: true}
-  rcbc: {r_max: 1000, alpha: 0.5, bc_minibatch_size: 64, lagrange: {initial: 0, learning_rate: 0.2}}
+  # lambda learning rate 0.05 (section 4.2 uses 0.2), for every run here: with 0.2 the conditioned
+  # policy's high-alpha multipliers rose while BC was still learning to balance (each lambda_k sees
+  # only the episodes drawn with its alpha) and the PPO term they switched on loosened the fit at
+  # every alpha: 18-48 % farther from the target than the fixed-alpha policies at alpha 0.2-0.6.
+  # With 0.05 all five seeds end at 0.019-0.022. The fixed-alpha runs use the same rate (at alpha
+  # <= 0.6 they are unchanged, lambda stays ~0; at 0.8 and 1.0 they end nearer the target).
+  rcbc: {r_max: 1000, alpha: 0.5, bc_minibatch_size: 64, lagrange: {initial: 0, learning_rate: 0.05}}
 methods:
   # alpha is drawn per episode from alpha_samples; the policy and critic see it as an input and
   # each alpha has its own multiplier (lambda_k) and threshold alpha_k * R_max.
-  # The same 40 iterations as each fixed-alpha run (5x cheaper than the five together); 80
-  # iterations ended farther from the target at every alpha (0.040-0.075, seeds 1-5).
+  # The same 40 iterations as each fixed-alpha run (5x cheaper than the five together). Tried with
+  # lambda rate 0.2: 80 iterations (0.040-0.075 at every alpha), bc_minibatch_size 320 (+9 to +19 %
+  # at alpha 0.2-0.6); with 0.05, bc_minibatch_size 320 made it worse (+59 %, +105 % at 0.4, 0.6).
   - {name: rcbc_conditioned, algorithm: rcbc, policy: {alpha_conditioned: true},
      rcbc: {alpha_samples: [0.2, 0.4, 0.6, 0.8, 1.0]}}
   - {name: rcbc_a0.2, algorithm: rcbc, rcbc: {alpha: 0.2}}
