@@ -1169,8 +1169,15 @@ void Trainer::load(const std::string& path) {
   if (loaded.numParameters() != policy_.numParameters() ||
       !sameSpace(loaded.actionSpace(), policy_.actionSpace()) ||
       loaded.observationSize() != policy_.observationSize() || loaded.inputSize() != policy_.inputSize()) {
+    const auto layout = [](const Policy& p) {
+      return std::to_string(p.observationSize()) + " observations, " + std::to_string(p.inputSize()) +
+             " inputs, " + std::to_string(p.actionSpace().size) + " actions, " +
+             std::to_string(p.numParameters()) + " parameters";
+    };
     throw std::runtime_error("checkpoint '" + path + "': policy does not match this trainer (env " +
-                             env_.name() + ", " + std::to_string(policy_.numParameters()) + " parameters)");
+                             env_.name() + ": " + layout(policy_) + "; the checkpoint has " + layout(loaded) +
+                             "); use a checkpoint trained on this env with the same policy settings "
+                             "(hidden_sizes, alpha_conditioned), or train without it");
   }
   policy_.parameters() = loaded.parameters();
   policy_.normalizer() = loaded.normalizer();
