@@ -8,10 +8,7 @@
 
 #include "rcbc/rl/trainer.h"
 #include "rl_test_envs.h"
-
-#ifndef RCBC_SEED_OFFSET
-#define RCBC_SEED_OFFSET 0
-#endif
+#include "seed_offset.h"
 
 using rcbc::rl::Algorithm;
 using rcbc::rl::MultiplierKind;
@@ -190,5 +187,51 @@ TEST(RcbcCorridorTest, AlphaConditionedPolicyCoversSeveralThresholds) {
 
   TrainerConfig bad = cfg;
   bad.policy.alpha_conditioned = false;
+  EXPECT_THROW(Trainer(env, bad, &demos), std::invalid_argument);
+}
+
+TEST(RcbcCorridorTest, AlphaUniformDrawsEveryAlphaOfTheRange) {
+  // The reported threshold is the mean of the finished episodes' own thresholds. Drawn from the
+  // list {0.4, 0.8} it is 0.4 + 0.4 j / n for n episodes; drawn uniformly from [0.4, 0.8] it is
+  // off that grid. The multiplier keeps one bin per list entry either way, and the uniformly
+  // trained policy still keeps left at 0.4 and goes right at 0.8 (seen over seeds 1-5: right at
+  // 0.8 from iteration 45 on every seed, 30 on one; lambda(0.4) = 0 throughout).
+  CorridorEnv env;
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
+  const auto offGrid = [](const rcbc::rl::IterationStats& s) {
+    const double j = (s.threshold - 0.4) / 0.4 * s.episodes;
+    return std::abs(j - std::round(j));
+  };
+  for (bool uniform : {false, true}) {
+    TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Global, 1);
+    cfg.policy.alpha_conditioned = true;
+    cfg.rcbc.alpha_samples = {0.4, 0.8};
+    cfg.rcbc.alpha_uniform = uniform;
+    Trainer t(env, cfg, &demos);
+    double largest_off_grid = 0.0;
+    for (int i = 0; i < 60; ++i) {
+      const auto s = t.iterate();
+      ASSERT_GT(s.episodes, 0);
+      EXPECT_GE(s.threshold, 0.4 - 1e-12);
+      EXPECT_LE(s.threshold, 0.8 + 1e-12);
+      largest_off_grid = std::max(largest_off_grid, offGrid(s));
+    }
+    EXPECT_EQ(t.multiplier().numStates(), 2);
+    if (uniform) {
+      EXPECT_GT(largest_off_grid, 1e-3);
+      t.setAlpha(0.4);
+      EXPECT_EQ(greedyEnd(t, env), 0);
+      t.setAlpha(0.8);
+      EXPECT_EQ(greedyEnd(t, env), 4);
+      const std::string path = ::testing::TempDir() + "rcbc_alpha_uniform.ckpt";
+      t.save(path);
+      EXPECT_EQ(rcbc::nn::Checkpoint::load(path).meta("alpha_sampling"), "uniform");
+      std::remove(path.c_str());
+    } else {
+      EXPECT_LT(largest_off_grid, 1e-9);
+    }
+  }
+  TrainerConfig bad = rcbcConfig(0.4, MultiplierKind::Global, 1);
+  bad.rcbc.alpha_uniform = true;  // without a list there is no range
   EXPECT_THROW(Trainer(env, bad, &demos), std::invalid_argument);
 }

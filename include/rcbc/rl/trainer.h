@@ -152,6 +152,11 @@ struct RcbcConfig {
   // then covers every listed threshold and setAlpha() (deployment, evaluation) switches between
   // them at once. Global or tabular multiplier, no correction.
   std::vector<double> alpha_samples;
+  // With alpha_samples: false draws each episode's (and BC pair's) alpha from the list; true draws
+  // it uniformly from [min, max] of the list, the list entries being the multiplier bins (each
+  // draw updates the nearest entry's lambda, against its own threshold alpha * r_max), so the
+  // policy is trained on every alpha of the range, not only on the listed ones.
+  bool alpha_uniform = false;
 };
 
 struct GailConfig {

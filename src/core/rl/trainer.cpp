@@ -181,7 +181,8 @@ struct Collector {
   bool need_reset = true;
   long long episodes_started = 0;
   long long episode_id = 0;  // episodes_started * collectors + index: unique across collectors
-  int episode_alpha = 0;     // alpha-conditioned training: alpha index of the running episode
+  int episode_alpha = 0;  // alpha-conditioned training: alpha entry (multiplier bin) of the running episode
+  double episode_alpha_value = 0.0;  // and its alpha (the entry's, or drawn uniformly in the range)
   double episode_return = 0.0;
   double episode_discounted_return = 0.0;  // sum_t gamma^t r_t since the reset
   double episode_discount = 1.0;           // gamma^t of the next reward
@@ -201,6 +202,7 @@ struct Collector {
   int begin = 0, end = 0;
   std::vector<double> finished_returns, finished_discounted, finished_old_value;
   std::vector<int> finished_lengths, finished_alpha;
+  std::vector<double> finished_alpha_value;
   std::vector<long long> finished_ids;
   std::vector<double> metric_sums;
   int divergences = 0;
@@ -212,13 +214,33 @@ struct Trainer::Impl {
   double alpha = 0.8;
   // Alpha-conditioned training: the alpha list and the alpha index of every stored step.
   std::vector<double> alpha_samples;
+  bool alpha_uniform = false;
   std::vector<int> pair_alpha;
+  std::vector<double> pair_alpha_value;
   int lambda_cells = 1;  // alpha-conditioned: multiplier entries per alpha (cells if tabular, else 1)
   bool samplingAlpha() const { return !alpha_samples.empty(); }
   // The multiplier entry of alpha entry k in discrete state s (s < 0 or global: the alpha's first).
   int alphaLambdaIndex(int k, int s) const { return k * lambda_cells + (lambda_cells > 1 && s >= 0 ? s : 0); }
-  double inputAlpha(const Collector& c) const {
-    return samplingAlpha() ? alpha_samples[c.episode_alpha] : alpha;
+  double inputAlpha(const Collector& c) const { return samplingAlpha() ? c.episode_alpha_value : alpha; }
+  // One draw: an entry of the list, or (alpha_uniform) an alpha uniform in [min, max] of the list
+  // whose multiplier bin is the nearest entry.
+  int drawAlpha(Rng& rng, double& value) const {
+    const int n = static_cast<int>(alpha_samples.size());
+    if (!alpha_uniform) {
+      const int k = uniformIndex(rng, n);
+      value = alpha_samples[k];
+      return k;
+    }
+    const auto [lo, hi] = std::minmax_element(alpha_samples.begin(), alpha_samples.end());
+    value = *lo + (*hi - *lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
+    return nearestAlpha(value);
+  }
+  int nearestAlpha(double a) const {
+    int best = 0;
+    for (int k = 1; k < static_cast<int>(alpha_samples.size()); ++k) {
+      if (std::abs(alpha_samples[k] - a) < std::abs(alpha_samples[best] - a)) best = k;
+    }
+    return best;
   }
   std::vector<Collector> collectors;
   RolloutBuffer buffer;
@@ -304,8 +326,7 @@ struct Trainer::Impl {
           old->makeInputs(c.step.observation, c.old_input);
           c.episode_old_value = old->value(c.old_input);
         }
-        if (samplingAlpha())
-          c.episode_alpha = uniformIndex(c.alpha_rng, static_cast<int>(alpha_samples.size()));
+        if (samplingAlpha()) c.episode_alpha = drawAlpha(c.alpha_rng, c.episode_alpha_value);
       }
       if (policy.config().normalize_observations) {
         policy.normalizer().update(c.step.observation);
@@ -328,6 +349,7 @@ struct Trainer::Impl {
       buf.discrete_states[t] = c.step.discrete_state;
       buf.episode_ids[t] = c.episode_id;
       pair_alpha[t] = c.episode_alpha;
+      pair_alpha_value[t] = c.episode_alpha_value;
 
       c.env->step(c.env_action, c.step);
       ++c.episode_length;
@@ -369,6 +391,7 @@ struct Trainer::Impl {
         c.finished_discounted.push_back(c.episode_discounted_return);
         c.finished_ids.push_back(c.episode_id);
         c.finished_alpha.push_back(c.episode_alpha);
+        c.finished_alpha_value.push_back(c.episode_alpha_value);
         if (correcting_episodes) c.finished_old_value.push_back(c.episode_old_value);
         c.need_reset = true;
       }
@@ -507,6 +530,10 @@ Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& confi
         throw std::invalid_argument("Trainer: alpha_samples must be finite and >= 0");
     }
     m.alpha_samples = config_.rcbc.alpha_samples;
+    m.alpha_uniform = config_.rcbc.alpha_uniform;
+  } else if (config_.rcbc.alpha_uniform) {
+    throw std::invalid_argument(
+        "Trainer: rcbc.alpha_uniform needs rcbc.alpha_samples (the range and the multiplier bins)");
   }
 
   if (demonstrations != nullptr && !demonstrations->empty()) {
@@ -583,6 +610,7 @@ Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& confi
   for (Collector& c : m.collectors) c.raw_action.resize(policy_.actionSize());
   m.perm.resize(ppo.steps_per_iteration);
   m.pair_alpha.assign(ppo.steps_per_iteration, 0);
+  m.pair_alpha_value.assign(ppo.steps_per_iteration, 0.0);
 }
 
 Trainer::~Trainer() = default;
@@ -607,13 +635,7 @@ double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state)
     return impl_->lambdaNetAt(in.topRows(policy_.observationSize()));
   }
   if (impl_->samplingAlpha()) {
-    int best = 0;
-    for (int k = 1; k < static_cast<int>(impl_->alpha_samples.size()); ++k) {
-      if (std::abs(impl_->alpha_samples[k] - impl_->alpha) <
-          std::abs(impl_->alpha_samples[best] - impl_->alpha)) {
-        best = k;
-      }
-    }
+    const int best = impl_->nearestAlpha(impl_->alpha);
     if (impl_->lambda_cells > 1 && discrete_state < 0) return multiplier_.config().initial;
     return multiplier_.value(impl_->alphaLambdaIndex(best, discrete_state));
   }
@@ -663,6 +685,7 @@ IterationStats Trainer::iterate() {
     c.finished_old_value.clear();
     c.finished_lengths.clear();
     c.finished_alpha.clear();
+    c.finished_alpha_value.clear();
     c.finished_ids.clear();
     c.metric_sums.assign(stats.metric_names.size(), 0.0);
     c.divergences = 0;
@@ -709,6 +732,7 @@ IterationStats Trainer::iterate() {
   std::unordered_map<long long, double> finished_by_id;      // the constraint's return per episode
   std::unordered_map<long long, double> finished_old_value;  // correction: V_old(s0) per episode
   std::vector<int> finished_alpha;
+  std::vector<double> finished_alpha_value;
   for (Collector& c : m.collectors) {
     for (std::size_t e = 0; e < c.finished_returns.size(); ++e) {
       finished_returns.push_back(c.finished_returns[e]);
@@ -718,6 +742,7 @@ IterationStats Trainer::iterate() {
                                               ? c.finished_discounted[e]
                                               : c.finished_returns[e];
       finished_alpha.push_back(c.finished_alpha[e]);
+      finished_alpha_value.push_back(c.finished_alpha_value[e]);
       if (correcting_episodes) finished_old_value[c.finished_ids[e]] = c.finished_old_value[e];
     }
     for (std::size_t k = 0; k < stats.metric_means.size(); ++k) stats.metric_means[k] += c.metric_sums[k];
@@ -837,18 +862,18 @@ IterationStats Trainer::iterate() {
     const bool discounted = rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
     for (std::size_t e = 0; e < finished_returns.size(); ++e) {
       const int k = finished_alpha[e];
-      const double r_hat = m.alpha_samples[k] * rc.r_max;
+      const double r_hat = finished_alpha_value[e] * rc.r_max;  // the episode's own threshold
       const double g = discounted ? finished_discounted[e] : finished_returns[e];
       alpha_c[k] += g - r_hat;
       ++alpha_count[k];
       c_sum += g - r_hat;
       threshold_sum += r_hat;
     }
-    // Tabular: each pair's C against its own episode's threshold alpha_k * r_max.
+    // Tabular: each pair's C against its own episode's threshold alpha * r_max.
     if (tabular) {
       for (int t = 0; t < T; ++t) {
         const auto it = finished_by_id.find(buf.episode_ids[t]);
-        if (it != finished_by_id.end()) pair_c[t] = it->second - m.alpha_samples[m.pair_alpha[t]] * rc.r_max;
+        if (it != finished_by_id.end()) pair_c[t] = it->second - m.pair_alpha_value[t] * rc.r_max;
       }
     }
     for (int k = 0; k < K; ++k) {
@@ -1087,8 +1112,9 @@ IterationStats Trainer::iterate() {
           }
           float l = 0.0f;
           if (m.samplingAlpha()) {
-            const int a = uniformIndex(m.batch_rng, static_cast<int>(m.alpha_samples.size()));
-            c.inputs(obs_size, k) = static_cast<float>(m.alpha_samples[a]);
+            double alpha_value = 0.0;
+            const int a = m.drawAlpha(m.batch_rng, alpha_value);
+            c.inputs(obs_size, k) = static_cast<float>(alpha_value);
             // A demonstrated cell never visited carries no constraint information: initial lambda.
             l = static_cast<float>(tabular && m.demo_states[j] < 0
                                        ? multiplier_.config().initial
@@ -1151,6 +1177,7 @@ void Trainer::save(const std::string& path, const std::map<std::string, std::str
     std::string list;
     for (double a : m.alpha_samples) list += (list.empty() ? "" : ",") + std::to_string(a);
     cp.setMeta("alpha_samples", list);
+    cp.setMeta("alpha_sampling", m.alpha_uniform ? "uniform" : "list");
   }
   cp.setMeta("seed", std::to_string(config_.seed));
   cp.setMeta("iteration", std::to_string(iteration_));

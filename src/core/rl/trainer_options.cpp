@@ -170,6 +170,7 @@ const std::map<std::string, Setter>& setters() {
     m["rcbc.multiplier_learning_rate"] =
         realField(RCBC_FIELD(double, rcbc.multiplier_learning_rate), 0, 1, true);
     m["rcbc.multiplier_epochs"] = intField(RCBC_FIELD(int, rcbc.multiplier_epochs), 1, 1000);
+    m["rcbc.alpha_uniform"] = boolField(RCBC_FIELD(bool, rcbc.alpha_uniform));
     m["rcbc.alpha_samples"] = [](TrainerConfig& c, const std::string& v) {
       auto alphas = parseReals("", v);
       for (double a : alphas) {
