@@ -3,7 +3,9 @@
 #   rosrun rcbc rcbc_experiment config/experiments/gridworld_frontier.yaml
 #   scripts/plot_frontier results/gridworld_frontier --gridworld --check
 # Every setting as in gridworld.yaml (see the reasons there). The conditioned policy sees alpha
-# as an input; lambda is tabular per (alpha, cell) with each alpha's own threshold.
+# as an input; each episode draws alpha uniformly from [0.4, 0.8] (alpha_uniform) against its own
+# threshold alpha * R_max, and lambda is tabular per (alpha bin, cell), the bins being the listed
+# alphas. Drawing from the list alone gave 3/5 seeds (not 4/5) through the lower door at 0.6 and 0.8.
 name: gridworld_frontier
 env: {name: gridworld, layout: config/gridworld/two_doors.txt}
 demonstrations: {bag: bags/gridworld_demo.bag}
@@ -18,7 +20,7 @@ common:
          lagrange: {initial: 10, learning_rate: 10}, bc_label_smoothing: 0.05}
 methods:
   - {name: rcbc_conditioned, algorithm: rcbc, iterations: 300, policy: {alpha_conditioned: true},
-     rcbc: {alpha_samples: [0.4, 0.6, 0.8]}}
+     rcbc: {alpha_samples: [0.4, 0.6, 0.8], alpha_uniform: true}}
   - {name: rcbc_a0.4, algorithm: rcbc, rcbc: {alpha: 0.4}}
   - {name: rcbc_a0.6, algorithm: rcbc, rcbc: {alpha: 0.6}}
   - {name: rcbc_a0.8, algorithm: rcbc, rcbc: {alpha: 0.8}}

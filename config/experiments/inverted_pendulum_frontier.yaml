@@ -24,13 +24,15 @@ common:
   # <= 0.6 they are unchanged, lambda stays ~0; at 0.8 and 1.0 they end nearer the target).
   rcbc: {r_max: 1000, alpha: 0.5, bc_minibatch_size: 64, lagrange: {initial: 0, learning_rate: 0.05}}
 methods:
-  # alpha is drawn per episode from alpha_samples; the policy and critic see it as an input and
-  # each alpha has its own multiplier (lambda_k) and threshold alpha_k * R_max.
+  # alpha is drawn per episode uniformly from [0.2, 1.0] (alpha_uniform); the policy and critic see
+  # it as an input, each episode is held to its own threshold alpha * R_max, and each listed alpha
+  # is a multiplier bin (lambda_k, updated by the draws nearest to it). From the list alone: the
+  # same frontier within 3 % (0.0193-0.0209).
   # The same 40 iterations as each fixed-alpha run (5x cheaper than the five together). Tried with
   # lambda rate 0.2: 80 iterations (0.040-0.075 at every alpha), bc_minibatch_size 320 (+9 to +19 %
   # at alpha 0.2-0.6); with 0.05, bc_minibatch_size 320 made it worse (+59 %, +105 % at 0.4, 0.6).
   - {name: rcbc_conditioned, algorithm: rcbc, policy: {alpha_conditioned: true},
-     rcbc: {alpha_samples: [0.2, 0.4, 0.6, 0.8, 1.0]}}
+     rcbc: {alpha_samples: [0.2, 0.4, 0.6, 0.8, 1.0], alpha_uniform: true}}
   - {name: rcbc_a0.2, algorithm: rcbc, rcbc: {alpha: 0.2}}
   - {name: rcbc_a0.4, algorithm: rcbc, rcbc: {alpha: 0.4}}
   - {name: rcbc_a0.6, algorithm: rcbc, rcbc: {alpha: 0.6}}
