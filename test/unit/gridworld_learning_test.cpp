@@ -14,10 +14,7 @@
 
 #include "rcbc/envs/grid_world.h"
 #include "rcbc/rl/trainer.h"
-
-#ifndef RCBC_SEED_OFFSET
-#define RCBC_SEED_OFFSET 0
-#endif
+#include "seed_offset.h"
 
 using rcbc::envs::GridCell;
 using rcbc::envs::GridWorld;

@@ -10,15 +10,11 @@
 #include "rcbc/rl/trainer.h"
 #include "rcbc/rl/trainer_options.h"
 #include "rl_test_envs.h"
-
-#ifndef RCBC_SEED_OFFSET  // -DRCBC_SEED_OFFSET=k re-runs the calibrated tests on other seeds
-#define RCBC_SEED_OFFSET 0
-#endif
+#include "seed_offset.h"
 
 using rcbc::rl::Algorithm;
 using rcbc::rl::Trainer;
 using rcbc::rl::TrainerConfig;
-using rcbc::test::CorridorEnv;
 using rcbc::test::TargetReachEnv;
 
 namespace {
@@ -43,19 +39,6 @@ class CountingReachEnv : public TargetReachEnv {
   long long fail_at_;
 };
 
-rcbc::data::DemonstrationDataset reachDemos() {
-  rcbc::data::DemonstrationDataset d(1, 1);
-  for (double x0 : {-0.9, -0.4, 0.1, 0.9}) {
-    double x = x0;
-    for (int t = 0; t < 40; ++t) {
-      const double a = std::clamp((0.5 - x) / 0.2, -1.0, 1.0);
-      d.add(Eigen::VectorXd::Constant(1, x), Eigen::VectorXd::Constant(1, a), -std::abs(x - 0.5), t == 39);
-      x = std::clamp(x + 0.2 * a, -2.0, 2.0);
-    }
-  }
-  return d;
-}
-
 // RCBC with reward and observation normalisation: every per-env state the collectors keep.
 TrainerConfig rcbcConfig(std::uint64_t seed, int steps) {
   TrainerConfig cfg;
@@ -79,7 +62,7 @@ bool sameBits(const Eigen::VectorXf& a, const Eigen::VectorXf& b) {
 }  // namespace
 
 TEST(ParallelCollection, TwoEnvsSplitEachIterationsStepsAndReproduce) {
-  const auto demos = reachDemos();
+  const auto demos = rcbc::test::targetReachDemonstrations();
   struct Result {
     Eigen::VectorXf parameters;
     std::vector<double> lambda;
@@ -126,7 +109,7 @@ TEST(ParallelCollection, TwoEnvsSplitEachIterationsStepsAndReproduce) {
 }
 
 TEST(ParallelCollection, OneEnvInAVectorIsTheSingleEnvTrainer) {
-  const auto demos = reachDemos();
+  const auto demos = rcbc::test::targetReachDemonstrations();
   CountingReachEnv a, b;
   Trainer by_ref(a, rcbcConfig(8, 100), &demos);
   Trainer by_vector(std::vector<rcbc::envs::Env*>{&b}, rcbcConfig(8, 100), &demos);
@@ -173,7 +156,7 @@ TEST(ParallelCollection, AnErrorInAnyEnvReachesTheCaller) {
 
 TEST(ParallelCollection, RejectsUnusableEnvSets) {
   TargetReachEnv a, b;
-  CorridorEnv corridor;
+  rcbc::test::CorridorEnv corridor;
   TrainerConfig cfg;
   EXPECT_THROW(Trainer(std::vector<rcbc::envs::Env*>{}, cfg), std::invalid_argument);
   EXPECT_THROW(Trainer({&a, &a}, cfg), std::invalid_argument);
@@ -184,7 +167,7 @@ TEST(ParallelCollection, RejectsUnusableEnvSets) {
 }
 
 TEST(DeterministicEstimate, RunsCountedMeanActionEpisodesAndSetsTheConstraint) {
-  const auto demos = reachDemos();
+  const auto demos = rcbc::test::targetReachDemonstrations();
   CountingReachEnv env;
   TrainerConfig cfg = rcbcConfig(2, 256);
   rcbc::rl::setTrainerOption(cfg, "rcbc.estimate", "deterministic_return");
@@ -218,7 +201,7 @@ TEST(DeterministicEstimate, RunsCountedMeanActionEpisodesAndSetsTheConstraint) {
 }
 
 TEST(DeterministicEstimate, BaselinesAndStateMultipliersKeepTheirOwnEstimate) {
-  const auto demos = reachDemos();
+  const auto demos = rcbc::test::targetReachDemonstrations();
   CountingReachEnv env;
   TrainerConfig cfg = rcbcConfig(2, 256);
   cfg.rcbc.estimate = rcbc::rl::ConstraintEstimate::DeterministicReturn;

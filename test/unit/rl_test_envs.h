@@ -1,5 +1,6 @@
 #pragma once
-// Two tiny environments for the rl/rcbc tests (real Env implementations, cheap to step).
+// Two tiny environments for the rl/rcbc tests (real Env implementations, cheap to step) and
+// demonstrations in each.
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -94,6 +95,21 @@ class CorridorEnv : public envs::Env {
   int cell_ = 2;
   int t_ = 0;
 };
+
+// Four TargetReach episodes from x0 in {-0.9, -0.4, 0.1, 0.9} that move towards the target at
+// full speed then hold (what a good TargetReach policy does).
+inline data::DemonstrationDataset targetReachDemonstrations() {
+  data::DemonstrationDataset d(1, 1);
+  for (double x0 : {-0.9, -0.4, 0.1, 0.9}) {
+    double x = x0;
+    for (int t = 0; t < 40; ++t) {
+      const double a = std::clamp((0.5 - x) / 0.2, -1.0, 1.0);
+      d.add(Eigen::VectorXd::Constant(1, x), Eigen::VectorXd::Constant(1, a), -std::abs(x - 0.5), t == 39);
+      x = std::clamp(x + 0.2 * a, -2.0, 2.0);
+    }
+  }
+  return d;
+}
 
 // Five two-step demonstrations in the corridor that go left (towards the small reward).
 inline data::DemonstrationDataset corridorLeftDemonstrations() {

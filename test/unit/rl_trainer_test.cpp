@@ -7,10 +7,7 @@
 
 #include "rcbc/rl/trainer.h"
 #include "rl_test_envs.h"
-
-#ifndef RCBC_SEED_OFFSET  // -DRCBC_SEED_OFFSET=k re-runs the calibrated tests on other seeds
-#define RCBC_SEED_OFFSET 0
-#endif
+#include "seed_offset.h"
 
 using rcbc::rl::Algorithm;
 using rcbc::rl::Trainer;
@@ -19,20 +16,6 @@ using rcbc::test::CorridorEnv;
 using rcbc::test::TargetReachEnv;
 
 namespace {
-
-// Moves towards the target at full speed then holds (what a good TargetReach policy does).
-rcbc::data::DemonstrationDataset reachDemos() {
-  rcbc::data::DemonstrationDataset d(1, 1);
-  for (double x0 : {-0.9, -0.4, 0.1, 0.9}) {
-    double x = x0;
-    for (int t = 0; t < 40; ++t) {
-      const double a = std::clamp((0.5 - x) / 0.2, -1.0, 1.0);
-      d.add(Eigen::VectorXd::Constant(1, x), Eigen::VectorXd::Constant(1, a), -std::abs(x - 0.5), t == 39);
-      x = std::clamp(x + 0.2 * a, -2.0, 2.0);
-    }
-  }
-  return d;
-}
 
 TrainerConfig corridorConfig(Algorithm algorithm, std::uint64_t seed) {
   TrainerConfig cfg;
@@ -51,7 +34,7 @@ std::vector<int> greedyPath(Trainer& t, rcbc::envs::Env& env) { return t.evaluat
 
 TEST(TrainerTest, SameSeedGivesBitIdenticalRuns) {
   const auto demos = rcbc::test::corridorLeftDemonstrations();
-  const auto reach = reachDemos();
+  const auto reach = rcbc::test::targetReachDemonstrations();
   struct Case {
     Algorithm algorithm;
     rcbc::rl::MultiplierKind kind;
@@ -124,7 +107,7 @@ TEST(TrainerTest, RewardNormalisationScalesTheCriticNotTheReportedReturn) {
   TrainerConfig bad = cfg;
   bad.algorithm = Algorithm::Rcbc;
   bad.rcbc.estimate = rcbc::rl::ConstraintEstimate::CriticQ;
-  const auto demos = reachDemos();
+  const auto demos = rcbc::test::targetReachDemonstrations();
   EXPECT_THROW(Trainer(env_a, bad, &demos), std::invalid_argument);
 }
 
@@ -152,7 +135,7 @@ TEST(TrainerTest, GailDiscriminatorSeparatesPolicyFromDemonstrations) {
   // Calibrated over seeds 1-4: discriminator loss 1.09-1.30 after 1 iteration, 0.47-0.53 after 6;
   // greedy return after 10 iterations -0.89 .. -1.16.
   TargetReachEnv env;
-  const auto demos = reachDemos();
+  const auto demos = rcbc::test::targetReachDemonstrations();
   TrainerConfig cfg;
   cfg.algorithm = Algorithm::PpoGail;
   cfg.seed = 2 + RCBC_SEED_OFFSET;
