@@ -3,28 +3,15 @@
 // target's input forms, so the corpus runs with each test build, with or without libFuzzer.
 #include <gtest/gtest.h>
 
-#include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
-#include <stdexcept>
 #include <string>
 
+#include "corpus_replay.h"
 #include "rcbc/envs/env_factory.h"
 #include "rcbc/rl/actor_critic.h"
 #include "rcbc/rl/trainer.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
-
 namespace {
-void feed(const std::string& bytes, const std::string& what) {
-  try {
-    LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << what << ": " << e.what();
-  }
-}
-
 // The target's second form: [metadata count, tensor count] + the body of a file image.
 std::string bodyForm(const rcbc::nn::Checkpoint& cp) {
   const std::string image = cp.serialize();
@@ -38,14 +25,7 @@ std::string bodyForm(const rcbc::nn::Checkpoint& cp) {
 TEST(CheckpointLoaderFuzzCorpus, EveryInputKeepsTheInvariants) {
   const std::filesystem::path dir = RCBC_FUZZ_CORPUS_DIR;
   ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir;
-  int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    if (!entry.is_regular_file()) continue;
-    std::ifstream in(entry.path(), std::ios::binary);
-    feed(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()),
-         entry.path().filename().string());
-    ++files;
-  }
+  const int files = replayCorpus(dir);
   EXPECT_GE(files, 6) << "the seed corpus in " << dir << " looks incomplete";
 }
 
@@ -73,7 +53,7 @@ TEST(CheckpointLoaderFuzzCorpus, FreshCheckpointsOfEveryKindKeepTheInvariants) {
 
   for (const rcbc::nn::Checkpoint* cp : {&trainer_cp, static_cast<const rcbc::nn::Checkpoint*>(&policy_cp)}) {
     ASSERT_LT(cp->metadata().size(), 256u);
-    feed(cp->serialize(), "fresh file image");
-    feed(bodyForm(*cp), "fresh body form");
+    feedFuzzTarget(cp->serialize(), "fresh file image");
+    feedFuzzTarget(bodyForm(*cp), "fresh body form");
   }
 }
