@@ -14,7 +14,6 @@
 //
 // Exit status 0 when every check holds, 1 otherwise; the bridge is stopped at the end.
 #include <arpa/inet.h>
-#include <dirent.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -23,9 +22,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <mutex>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -36,69 +33,9 @@
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
+#include "proc_scan.h"
 #include "rcbc/common/loopback_port.h"
 #include "rcbc/ros/expert_driver.h"
-
-namespace {
-
-// The text of a /proc file, "" when the process is gone (libstdc++ throws from a read that
-// fails with ESRCH when it exits between opendir and read).
-std::string readProcFile(const std::string& path) {
-  try {
-    std::ifstream in(path);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  } catch (const std::exception&) {
-    return "";
-  }
-}
-
-long statusKb(int pid, const std::string& field) {
-  std::istringstream in(readProcFile("/proc/" + std::to_string(pid) + "/status"));
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind(field + ":", 0) == 0) return std::atol(line.c_str() + field.size() + 1);
-  return -1;
-}
-
-int countFds(int pid) {
-  int n = 0;
-  if (DIR* d = ::opendir(("/proc/" + std::to_string(pid) + "/fd").c_str())) {
-    while (const dirent* e = ::readdir(d))
-      if (e->d_name[0] != '.') ++n;
-    ::closedir(d);
-  }
-  return n;
-}
-
-// (pid, parent pid) of every live process named `comm`.
-std::vector<std::pair<int, int>> processes(const std::string& comm) {
-  std::vector<std::pair<int, int>> out;
-  DIR* d = ::opendir("/proc");
-  if (!d) return out;
-  while (const dirent* e = ::readdir(d)) {
-    if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
-    const std::string text = readProcFile(std::string("/proc/") + e->d_name + "/stat");
-    const auto open = text.find('('), close = text.rfind(')');
-    if (open == std::string::npos || close == std::string::npos) continue;
-    std::istringstream rest(text.substr(close + 2));
-    std::string state;
-    int ppid = 0;
-    rest >> state >> ppid;
-    if (text.substr(open + 1, close - open - 1) == comm && state != "Z")
-      out.emplace_back(std::atoi(e->d_name), ppid);
-  }
-  ::closedir(d);
-  return out;
-}
-
-std::vector<int> torcsChildrenOf(int parent) {
-  std::vector<int> out;
-  for (const auto& [pid, ppid] : processes("torcs-bin"))
-    if (ppid == parent) out.push_back(pid);
-  return out;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "ros_soak_bridge", ros::init_options::AnonymousName);
@@ -205,7 +142,7 @@ int main(int argc, char** argv) {
       hang = ros::ok();
       break;
     }
-    const auto children = torcsChildrenOf(bridge_pid);
+    const auto children = childrenNamed("torcs-bin", bridge_pid);
     if (children.size() != 1) ++children_wrong;
     const ros::WallTime r0 = ros::WallTime::now();
     if (kill_this && !children.empty()) {
@@ -222,22 +159,22 @@ int main(int argc, char** argv) {
     }
     slowest_restart = std::max(slowest_restart, (ros::WallTime::now() - r0).toSec());
     ++race;
-    const long rss = statusKb(bridge_pid, "VmRSS");
+    const long rss = statusKb(std::to_string(bridge_pid), "VmRSS");
     rss_max = std::max(rss_max, rss);
     if (race == 50) {
       rss_50 = rss;
-      fds_50 = countFds(bridge_pid);
+      fds_50 = countFds(std::to_string(bridge_pid));
     }
     if (race % 100 == 0) {
       std::printf("  race %d: bridge RSS %ld kB, %d fds, %zu torcs-bin, %.0f s\n", race, rss,
-                  countFds(bridge_pid), torcsChildrenOf(bridge_pid).size(),
+                  countFds(std::to_string(bridge_pid)), childrenNamed("torcs-bin", bridge_pid).size(),
                   (ros::WallTime::now() - t0).toSec());
       std::fflush(stdout);
     }
   }
   const double wall = (ros::WallTime::now() - t0).toSec();
-  const long rss_end = statusKb(bridge_pid, "VmRSS");
-  const int fds_end = countFds(bridge_pid);
+  const long rss_end = statusKb(std::to_string(bridge_pid), "VmRSS");
+  const int fds_end = countFds(std::to_string(bridge_pid));
   ros::WallDuration(1.2).sleep();  // one more /diagnostics report
   long long total_states = 0;
   std::string diag_deaths, diag_relaunches, diag_restarts;
@@ -250,7 +187,7 @@ int main(int argc, char** argv) {
   }
 
   // Stop the bridge as roslaunch would (SIGINT) and look for leftovers.
-  const auto last_children = torcsChildrenOf(bridge_pid);
+  const auto last_children = childrenNamed("torcs-bin", bridge_pid);
   ::kill(bridge_pid, SIGINT);
   const ros::WallTime stop_by = ros::WallTime::now() + ros::WallDuration(15.0);
   while (::kill(bridge_pid, 0) == 0 && ros::WallTime::now() < stop_by) ros::WallDuration(0.05).sleep();

@@ -13,7 +13,6 @@
 //
 // Exit status 0 when every check holds, 1 otherwise.
 #include <arpa/inet.h>
-#include <dirent.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -24,12 +23,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "proc_scan.h"
 #include "rcbc/common/loopback_port.h"
 #include "rcbc/data/demonstration_dataset.h"
 #include "rcbc/envs/torcs_env.h"
@@ -38,57 +36,6 @@
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-// The text of a /proc file, "" when the process is gone (libstdc++ throws from a read that
-// fails with ESRCH when it exits between opendir and read).
-std::string readProcFile(const std::string& path) {
-  try {
-    std::ifstream in(path);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  } catch (const std::exception&) {
-    return "";
-  }
-}
-
-// A field of /proc/<pid>/status in kB (VmRSS, VmHWM).
-long statusKb(const std::string& pid, const std::string& field) {
-  std::istringstream in(readProcFile("/proc/" + pid + "/status"));
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind(field + ":", 0) == 0) return std::atol(line.c_str() + field.size() + 1);
-  return -1;
-}
-
-int openFds() {
-  int n = 0;
-  if (DIR* d = ::opendir("/proc/self/fd")) {
-    while (const dirent* e = ::readdir(d))
-      if (e->d_name[0] != '.') ++n;
-    ::closedir(d);
-  }
-  return n - 1;  // the DIR's own descriptor
-}
-
-// pids of the torcs-bin processes whose parent is this process.
-std::vector<pid_t> torcsChildren() {
-  std::vector<pid_t> out;
-  const std::string self = std::to_string(::getpid());
-  DIR* d = ::opendir("/proc");
-  if (!d) return out;
-  while (const dirent* e = ::readdir(d)) {
-    if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
-    const std::string text = readProcFile(std::string("/proc/") + e->d_name + "/stat");
-    const auto open = text.find('('), close = text.rfind(')');
-    if (open == std::string::npos || close == std::string::npos) continue;
-    const std::string comm = text.substr(open + 1, close - open - 1);
-    std::istringstream rest(text.substr(close + 2));
-    std::string state, ppid;
-    rest >> state >> ppid;
-    if (comm == "torcs-bin" && ppid == self && state != "Z") out.push_back(std::atoi(e->d_name));
-  }
-  ::closedir(d);
-  return out;
-}
 
 std::atomic<long long> g_steps{0};
 
@@ -105,7 +52,7 @@ class SoakEnv : public rcbc::envs::Env {
     const auto t0 = Clock::now();
     if (episodes_ == 50) {
       rss_at_50_kb = statusKb("self", "VmRSS");
-      fds_at_50 = openFds();
+      fds_at_50 = countFds("self");
     }
     env_.reset(rng, step);
     ++episodes_;
@@ -178,7 +125,7 @@ int main(int argc, char** argv) {
       kills = 0;
   long long lost = 0, env_steps = 0;
   double max_reset_s = 0.0;
-  const int fds_before = openFds();
+  const int fds_before = countFds("self");
   {
     rcbc::envs::TorcsEnvConfig config;
     rcbc::torcs::TorcsLaunchOptions launch;
@@ -210,16 +157,16 @@ int main(int argc, char** argv) {
       if (s.iteration % 10 == 0)
         std::printf(
             "  it %d: %d episodes, %lld steps, RSS %ld kB, %d fds, %zu torcs-bin, %d relaunches, %.0f s\n",
-            s.iteration, env.episodes(), s.env_steps, statusKb("self", "VmRSS"), openFds(),
-            torcsChildren().size(), torcs.relaunches(),
+            s.iteration, env.episodes(), s.env_steps, statusKb("self", "VmRSS"), countFds("self"),
+            childrenNamed("torcs-bin", ::getpid()).size(), torcs.relaunches(),
             std::chrono::duration<double>(Clock::now() - t0).count());
       std::fflush(stdout);
     }
     rss_end_kb = statusKb("self", "VmRSS");
     rss_50_kb = env.rss_at_50_kb;
     fds_50 = env.fds_at_50;
-    fds_end = openFds();
-    const auto children = torcsChildren();
+    fds_end = countFds("self");
+    const auto children = childrenNamed("torcs-bin", ::getpid());
     children_running = static_cast<int>(children.size());
     if (!children.empty()) torcs_rss_kb = statusKb(std::to_string(children[0]), "VmRSS");
     failures = torcs.serverFailures();
@@ -233,10 +180,10 @@ int main(int argc, char** argv) {
   finished = true;
   watchdog.join();
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  const int children_after = static_cast<int>(torcsChildren().size());
+  const int children_after = static_cast<int>(childrenNamed("torcs-bin", ::getpid()).size());
   const bool port_free = rcbc::loopbackPortFree(base_port, SOCK_DGRAM);
   const bool dir_gone = !std::filesystem::exists(run_dir);
-  const int fds_after = openFds();
+  const int fds_after = countFds("self");
   const double growth = rss_50_kb > 0 ? 100.0 * (rss_end_kb - rss_50_kb) / rss_50_kb : 0.0;
 
   std::printf("episodes %d, env steps %lld, wall %.1f s (%.0f steps/s, %.1f episodes/s)\n", done_episodes,
