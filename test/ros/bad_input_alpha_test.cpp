@@ -2,7 +2,6 @@
 // trainer_invalid_alpha and policy_set_alpha.
 #include <gtest/gtest.h>
 #include <rcbc/PolicyStatus.h>
-#include <rcbc/SetAlpha.h>
 #include <ros/ros.h>
 
 #include <cmath>
@@ -11,15 +10,10 @@
 #include "node_process.h"
 #include "policy_test_checkpoints.h"
 #include "rcbc/ros/policy_node.h"
+#include "set_alpha_requests.h"
 #include "trainer_status_recorder.h"
 
 namespace {
-rcbc::SetAlpha call(const std::string& service, double alpha) {
-  rcbc::SetAlpha srv;
-  srv.request.alpha = alpha;
-  EXPECT_TRUE(ros::service::call(service, srv)) << service;
-  return srv;
-}
 const double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
@@ -28,7 +22,7 @@ TEST(BadInputAlpha, TrainerRefusesAboveItsOwnMaximumAndAStringNeverReachesIt) {
   TrainerStatusRecorder recorder(nh);
   ASSERT_TRUE(ros::service::waitForService("/trainer/set_alpha", ros::Duration(30)));
   ASSERT_TRUE(recorder.waitFor([](const auto& s) { return !s.empty(); }, 30));
-  auto r = call("/trainer/set_alpha", 0.9);  // within [0, 1] but above this node's ~alpha_max 0.8
+  auto r = callSetAlpha("/trainer/set_alpha", 0.9);  // within [0, 1] but above this node's ~alpha_max 0.8
   EXPECT_FALSE(r.response.success);
   EXPECT_NE(r.response.message.find("outside [0, 0.8] (~alpha_min, ~alpha_max)"), std::string::npos)
       << r.response.message;
@@ -47,7 +41,7 @@ TEST(BadInputAlpha, TrainerRefusesAboveItsOwnMaximumAndAStringNeverReachesIt) {
   const unsigned after = recorder.lastIteration();
   ASSERT_TRUE(recorder.waitFor([&](const auto& s) { return s.back().iteration >= after + 2; }, 30));
   for (const auto& s : recorder.all()) EXPECT_DOUBLE_EQ(s.alpha, 0.6) << "iteration " << s.iteration;
-  r = call("/trainer/set_alpha", 0.8);  // the maximum itself is accepted
+  r = callSetAlpha("/trainer/set_alpha", 0.8);  // the maximum itself is accepted
   EXPECT_TRUE(r.response.success) << r.response.message;
 }
 
@@ -59,7 +53,7 @@ TEST(BadInputAlpha, PolicyLibraryRefusesNonFiniteNegativeAndBeyondItsAlphas) {
   priv.setParam("policy", a8);
   rcbc_ros::PolicyNode node(ros::NodeHandle(), priv);
   for (double bad : {std::nan(""), -0.5, kInf, -kInf, 0.95, 5.0, 0.1}) {
-    const auto r = call("/policy_bad_library/set_alpha", bad);
+    const auto r = callSetAlpha("/policy_bad_library/set_alpha", bad);
     EXPECT_FALSE(r.response.success) << bad << ": " << r.response.message;
     EXPECT_DOUBLE_EQ(r.response.previous, 0.8);
     EXPECT_NE(r.response.message.find("alpha stays 0.8"), std::string::npos) << r.response.message;
@@ -72,7 +66,7 @@ TEST(BadInputAlpha, PolicyLibraryRefusesNonFiniteNegativeAndBeyondItsAlphas) {
   EXPECT_EQ(msg->policy_id, a8);
   EXPECT_DOUBLE_EQ(msg->alpha, 0.8);
   // Within the library's range the nearest entry is still taken.
-  const auto ok = call("/policy_bad_library/set_alpha", 0.5);
+  const auto ok = callSetAlpha("/policy_bad_library/set_alpha", 0.5);
   EXPECT_TRUE(ok.response.success) << ok.response.message;
   EXPECT_EQ(node.active().path, a4);
 }
@@ -83,7 +77,7 @@ TEST(BadInputAlpha, FixedAlphaPolicyRefusesNonFiniteNegativeAndOtherAlphas) {
   priv.setParam("policy", path);
   rcbc_ros::PolicyNode node(ros::NodeHandle(), priv);
   for (double bad : {std::nan(""), -1.0, kInf, 1e9}) {
-    const auto r = call("/policy_bad_fixed/set_alpha", bad);
+    const auto r = callSetAlpha("/policy_bad_fixed/set_alpha", bad);
     EXPECT_FALSE(r.response.success) << bad;
     EXPECT_DOUBLE_EQ(r.response.previous, 0.7);
     EXPECT_FALSE(r.response.message.empty());
@@ -98,7 +92,7 @@ TEST(BadInputAlpha, AlphaConditionedPolicyRefusesInfinity) {
   priv.setParam("policy", path);
   rcbc_ros::PolicyNode node(ros::NodeHandle(), priv);
   for (double bad : {kInf, -kInf, 0.81}) {
-    const auto r = call("/policy_bad_conditioned/set_alpha", bad);
+    const auto r = callSetAlpha("/policy_bad_conditioned/set_alpha", bad);
     EXPECT_FALSE(r.response.success) << bad;
     EXPECT_NE(r.response.message.find("alpha stays 0.6"), std::string::npos) << r.response.message;
     EXPECT_DOUBLE_EQ(node.active().policy.alpha(), 0.6);

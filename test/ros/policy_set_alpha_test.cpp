@@ -3,20 +3,14 @@
 #include <ros/ros.h>
 
 #include <rcbc/PolicyStatus.h>
-#include <rcbc/SetAlpha.h>
 
 #include <cmath>
 
 #include "policy_test_checkpoints.h"
 #include "rcbc/ros/policy_node.h"
+#include "set_alpha_requests.h"
 
 namespace {
-rcbc::SetAlpha call(const std::string& service, double alpha) {
-  rcbc::SetAlpha srv;
-  srv.request.alpha = alpha;
-  EXPECT_TRUE(ros::service::call(service, srv)) << service;
-  return srv;
-}
 
 rcbc::PolicyStatus latestStatus(const std::string& topic) {
   const auto msg = ros::topic::waitForMessage<rcbc::PolicyStatus>(topic, ros::Duration(10));
@@ -31,7 +25,7 @@ TEST(PolicySetAlpha, AlphaConditionedSwitchesAtOnce) {
   priv.setParam("policy", path);
   rcbc_ros::PolicyNode node(ros::NodeHandle(), priv);
   EXPECT_DOUBLE_EQ(node.alpha(), 0.8);
-  auto r = call("/policy_conditioned/set_alpha", 0.5);
+  auto r = callSetAlpha("/policy_conditioned/set_alpha", 0.5);
   EXPECT_TRUE(r.response.success) << r.response.message;
   EXPECT_DOUBLE_EQ(r.response.previous, 0.8);
   EXPECT_DOUBLE_EQ(node.alpha(), 0.5);
@@ -39,7 +33,7 @@ TEST(PolicySetAlpha, AlphaConditionedSwitchesAtOnce) {
   EXPECT_DOUBLE_EQ(latestStatus("/policy_conditioned/status").alpha, 0.5);
   // Outside the trained alphas, or not finite: refused, nothing changes.
   for (double bad : {0.95, std::nan(""), -1.0}) {
-    r = call("/policy_conditioned/set_alpha", bad);
+    r = callSetAlpha("/policy_conditioned/set_alpha", bad);
     EXPECT_FALSE(r.response.success) << bad;
     EXPECT_NE(r.response.message.find("stays 0.5"), std::string::npos) << r.response.message;
     EXPECT_DOUBLE_EQ(node.alpha(), 0.5);
@@ -55,7 +49,7 @@ TEST(PolicySetAlpha, LibraryTakesTheNearestTrainedAlphaAndSaysSo) {
   priv.setParam("policy", a8);
   rcbc_ros::PolicyNode node(ros::NodeHandle(), priv);
   EXPECT_EQ(node.active().path, a8);
-  const auto r = call("/policy_library/set_alpha", 0.55);
+  const auto r = callSetAlpha("/policy_library/set_alpha", 0.55);
   EXPECT_TRUE(r.response.success) << r.response.message;
   EXPECT_DOUBLE_EQ(r.response.previous, 0.8);
   EXPECT_EQ(node.active().path, a6);
@@ -73,13 +67,13 @@ TEST(PolicySetAlpha, FixedAlphaRefusesNamingItsAlpha) {
   ros::NodeHandle priv("/policy_fixed");
   priv.setParam("policy", path);
   rcbc_ros::PolicyNode node(ros::NodeHandle(), priv);
-  auto r = call("/policy_fixed/set_alpha", 0.5);
+  auto r = callSetAlpha("/policy_fixed/set_alpha", 0.5);
   EXPECT_FALSE(r.response.success);
   EXPECT_DOUBLE_EQ(r.response.previous, 0.7);
   EXPECT_NE(r.response.message.find("trained for alpha 0.7"), std::string::npos) << r.response.message;
   EXPECT_DOUBLE_EQ(node.alpha(), 0.7);
   EXPECT_EQ(node.active().path, path);
-  r = call("/policy_fixed/set_alpha", 0.7);  // its own alpha: nothing to change, but fine
+  r = callSetAlpha("/policy_fixed/set_alpha", 0.7);  // its own alpha: nothing to change, but fine
   EXPECT_TRUE(r.response.success) << r.response.message;
 }
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "set_alpha_requests.h"
 #include "trainer_status_recorder.h"
 
 TEST(TrainerInvalidAlpha, RefusedWithTheReasonAndNothingChanges) {
@@ -16,32 +17,12 @@ TEST(TrainerInvalidAlpha, RefusedWithTheReasonAndNothingChanges) {
   ASSERT_TRUE(ros::service::waitForService("/trainer/set_alpha", ros::Duration(30)));
   ASSERT_TRUE(recorder.waitFor([](const auto& s) { return !s.empty(); }, 30));
 
-  struct Case {
-    double alpha;
-    const char* reason;
-  };
-  const Case cases[] = {{std::nan(""), "not finite"},
-                        {std::numeric_limits<double>::infinity(), "not finite"},
-                        {-0.1, "outside [0, 1]"},
-                        {1.5, "outside [0, 1]"}};
-  for (const auto& c : cases) {
-    rcbc::SetAlpha srv;
-    srv.request.alpha = c.alpha;
-    ASSERT_TRUE(ros::service::call("/trainer/set_alpha", srv));
-    EXPECT_FALSE(srv.response.success) << c.alpha;
-    EXPECT_DOUBLE_EQ(srv.response.previous, 0.6) << c.alpha;
-    EXPECT_NE(srv.response.message.find(c.reason), std::string::npos) << srv.response.message;
-    EXPECT_NE(srv.response.message.find("stays 0.6"), std::string::npos) << srv.response.message;
-    double param = 0;
-    ASSERT_TRUE(ros::param::get("/trainer/alpha", param));
-    EXPECT_DOUBLE_EQ(param, 0.6);
-  }
-  const unsigned after = recorder.lastIteration();
-  ASSERT_TRUE(recorder.waitFor([&](const auto& s) { return s.back().iteration >= after + 3; }, 30));
-  for (const auto& s : recorder.all()) {
-    EXPECT_DOUBLE_EQ(s.alpha, 0.6) << "iteration " << s.iteration;
-    EXPECT_DOUBLE_EQ(s.threshold, 60.0) << "iteration " << s.iteration;
-  }
+  ASSERT_NO_FATAL_FAILURE(expectTrainerRefuses({{std::nan(""), "not finite"},
+                                                {std::numeric_limits<double>::infinity(), "not finite"},
+                                                {-0.1, "outside [0, 1]"},
+                                                {1.5, "outside [0, 1]"}},
+                                               0.6));
+  ASSERT_NO_FATAL_FAILURE(expectStatusesKeep(recorder, 0.6, 60.0, 30));
   // A valid request afterwards still works: the refusals left the service usable.
   rcbc::SetAlpha ok;
   ok.request.alpha = 1.0;
