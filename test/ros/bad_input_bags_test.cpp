@@ -15,6 +15,7 @@
 #include "node_process.h"
 #include "rcbc/ros/transition_bag.h"
 #include "trainer_status_recorder.h"
+#include "wait_until.h"
 
 namespace fs = std::filesystem;
 

@@ -6,19 +6,11 @@
 
 #include <rcbc/PolicyStatus.h>
 
-#include <functional>
 #include <mutex>
 
 #include "policy_test_checkpoints.h"
 #include "rcbc/ros/policy_node.h"
-
-namespace {
-bool waitUntil(const std::function<bool()>& pred, double timeout_s) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
-  while (!pred() && ros::WallTime::now() < end) ros::WallDuration(0.01).sleep();
-  return pred();
-}
-}  // namespace
+#include "wait_until.h"
 
 TEST(PolicyReload, AnnouncedCheckpointIsDrivenWithAndABadOneIsIgnored) {
   const std::string first = writeTorcsPolicy("first.ckpt", 0.8, false, 1);
