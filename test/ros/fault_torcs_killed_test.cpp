@@ -17,13 +17,11 @@
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
+#include "diagnostic_status_subscription.h"
 #include "rcbc/ros/expert_driver.h"
+#include "wait_until.h"
 
 namespace {
-
-bool endsWith(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
 
 TEST(FaultTorcsKilled, BridgeReportsRelaunchesAndResumesSafely) {
   ros::NodeHandle nh;
@@ -66,30 +64,15 @@ TEST(FaultTorcsKilled, BridgeReportsRelaunchesAndResumesSafely) {
           applied[c->header.stamp.toSec()] = *c;
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  auto diag_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
-      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& a) {
-        for (const auto& st : a->status) {
-          if (!endsWith(st.name, "SCR link")) continue;
-          std::lock_guard<std::mutex> lock(m);
-          for (const auto& kv : st.values) link[kv.key] = kv.value;
-          link_level = st.level;
-          link_message = st.message;
-          if (killed && st.level == diagnostic_msgs::DiagnosticStatus::ERROR && error_message.empty())
-            error_message = st.message;
-        }
-      });
-  auto wait = [&](double seconds, auto&& pred) {
-    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(seconds);
-    while (ros::ok() && ros::WallTime::now() < give_up) {
-      {
-        std::lock_guard<std::mutex> lock(m);
-        if (pred()) return true;
-      }
-      ros::WallDuration(0.01).sleep();
-    }
+  auto diag_sub = subscribeDiagnosticStatus(nh, "SCR link", [&](const diagnostic_msgs::DiagnosticStatus& st) {
     std::lock_guard<std::mutex> lock(m);
-    return pred();
-  };
+    for (const auto& kv : st.values) link[kv.key] = kv.value;
+    link_level = st.level;
+    link_message = st.message;
+    if (killed && st.level == diagnostic_msgs::DiagnosticStatus::ERROR && error_message.empty())
+      error_message = st.message;
+  });
+  auto wait = [&](double seconds, auto&& pred) { return waitLocked(m, seconds, pred); };
 
   ASSERT_TRUE(wait(45.0, [&] { return max_speed > 10.0 && !link["TORCS pid"].empty(); }))
       << "never reached 10 m/s with a TORCS pid on /diagnostics (max " << max_speed << ")";

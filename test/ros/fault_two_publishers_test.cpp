@@ -13,11 +13,10 @@
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
-namespace {
+#include "diagnostic_status_subscription.h"
+#include "wait_until.h"
 
-bool endsWith(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
+namespace {
 
 bool safe(const rcbc::VehicleCommand& c) { return c.brake == 1.0 && c.throttle == 0.0 && c.steering == 0.0; }
 
@@ -71,31 +70,17 @@ TEST(FaultTwoPublishers, BridgeBrakesReportsBothAndFollowsTheOneLeft) {
         applied_wall[c->header.stamp.toSec()] = ros::WallTime::now();
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  auto diag_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
-      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& a) {
-        for (const auto& st : a->status) {
-          if (!endsWith(st.name, "vehicle/command")) continue;
-          std::lock_guard<std::mutex> lock(m);
-          command_level = st.level;
-          if (st.level == diagnostic_msgs::DiagnosticStatus::ERROR && error_message.empty()) {
-            error_message = st.message;
-            for (const auto& kv : st.values)
-              if (kv.key == "conflicting publishers") conflicting = kv.value;
-          }
+  auto diag_sub =
+      subscribeDiagnosticStatus(nh, "vehicle/command", [&](const diagnostic_msgs::DiagnosticStatus& st) {
+        std::lock_guard<std::mutex> lock(m);
+        command_level = st.level;
+        if (st.level == diagnostic_msgs::DiagnosticStatus::ERROR && error_message.empty()) {
+          error_message = st.message;
+          for (const auto& kv : st.values)
+            if (kv.key == "conflicting publishers") conflicting = kv.value;
         }
       });
-  auto wait = [&](double seconds, auto&& pred) {
-    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(seconds);
-    while (ros::ok() && ros::WallTime::now() < give_up) {
-      {
-        std::lock_guard<std::mutex> lock(m);
-        if (pred()) return true;
-      }
-      ros::WallDuration(0.01).sleep();
-    }
-    std::lock_guard<std::mutex> lock(m);
-    return pred();
-  };
+  auto wait = [&](double seconds, auto&& pred) { return waitLocked(m, seconds, pred); };
   // The conflict, then 2 s of wall time and 3 s of simulated time with the expert alone.
   ASSERT_TRUE(wait(60.0, [&] { return second_done; }))
       << "the expert never reached 12 m/s (max " << max_speed << ")";

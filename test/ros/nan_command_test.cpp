@@ -14,13 +14,10 @@
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
+#include "diagnostic_status_subscription.h"
 #include "rcbc/ros/expert_driver.h"
 
 namespace {
-
-bool endsWith(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
 
 // The bad commands, by the number of states after the first one at 10 m/s.
 enum Bad { kNanSteering, kInfThrottle, kMinusInfBrake, kOutOfRange, kNumBad };
@@ -73,17 +70,14 @@ TEST(NanCommand, NonFiniteRefusedOutOfRangeClampedAllCounted) {
         if (bad_stamp[kNanSteering] >= 0) applied[c->header.stamp.toSec()] = *c;
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  auto diag_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
-      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& a) {
-        for (const auto& st : a->status) {
-          if (!endsWith(st.name, "vehicle/command")) continue;
-          std::lock_guard<std::mutex> lock(m);
-          command_status = st.message;
-          for (const auto& kv : st.values) {
-            if (kv.key == "rejected commands") rejected_count = kv.value;
-            if (kv.key == "clamped commands") clamped_count = kv.value;
-            if (kv.key == "last clamp") last_clamp = kv.value;
-          }
+  auto diag_sub =
+      subscribeDiagnosticStatus(nh, "vehicle/command", [&](const diagnostic_msgs::DiagnosticStatus& st) {
+        std::lock_guard<std::mutex> lock(m);
+        command_status = st.message;
+        for (const auto& kv : st.values) {
+          if (kv.key == "rejected commands") rejected_count = kv.value;
+          if (kv.key == "clamped commands") clamped_count = kv.value;
+          if (kv.key == "last clamp") last_clamp = kv.value;
         }
       });
 
