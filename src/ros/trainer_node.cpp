@@ -203,8 +203,8 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
       // The parameter's own name: "rcbc.alpha" -> ~trainer/rcbc/alpha (resolveName refuses dots).
       std::string name = key;
       std::replace(name.begin(), name.end(), '.', '/');
-      throw std::invalid_argument("parameter " + private_nh_.resolveName("trainer/" + name) + ": " + e.what() +
-                                  "; fix it in " + kWhere);
+      throw std::invalid_argument("parameter " + private_nh_.resolveName("trainer/" + name) + ": " +
+                                  e.what() + "; fix it in " + kWhere);
     }
   }
   if (!params_.algorithm.empty()) {
@@ -437,11 +437,21 @@ void TrainerNode::writeCsv(const rcbc::rl::IterationStats& s) {
 void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_per_iteration) {
   const std::string of = last_iteration_ ? "/" + std::to_string(last_iteration_) : "";
   const double left = last_iteration_ ? (last_iteration_ - s.iteration) * seconds_per_iteration : NAN;
+  // An alpha-conditioned run has one multiplier per listed alpha (global): show each, since the
+  // mean lambda over the iteration's pairs and the deployment alpha say little about them.
+  std::string per_alpha;
+  const auto& alphas = config_.rcbc.alpha_samples;
+  if (!alphas.empty() && trainer_->multiplier().numStates() == static_cast<int>(alphas.size())) {
+    per_alpha = " | lambda per alpha";
+    for (std::size_t k = 0; k < alphas.size(); ++k)
+      per_alpha += " " + num(alphas[k], 3) + ":" + num(trainer_->multiplier().value(static_cast<int>(k)), 3);
+  }
   ROS_INFO(
-      "trainer: it %d%s | steps %lld | return %s | lambda %s | constraint %s | alpha %s | %.0f steps/s | %s "
+      "trainer: it %d%s | steps %lld | return %s | lambda %s | constraint %s | alpha %s%s | %.0f steps/s | "
+      "%s "
       "left",
       s.iteration, of.c_str(), s.env_steps, num(s.mean_episode_return, 5).c_str(), num(s.lambda, 4).c_str(),
-      num(s.constraint, 4).c_str(), num(s.alpha, 3).c_str(), s.steps_per_second,
+      num(s.constraint, 4).c_str(), num(s.alpha, 3).c_str(), per_alpha.c_str(), s.steps_per_second,
       params_.iterations ? duration(left).c_str() : "unlimited, Ctrl-C to stop,");
 }
 
