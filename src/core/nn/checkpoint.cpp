@@ -85,8 +85,6 @@ class Reader {
     const std::uint32_t n = u32(what + " length");
     need(n, what);
     std::string s = data_.substr(pos_, n);
-    // Keys, values and names are text: a control character (a NUL above all, which would cut
-    // every error message quoting the value) can only come from a corrupt file.
     if (const int c = firstControlCharacter(s); c >= 0)
       fail("corrupt: " + what + " holds the control character " + std::to_string(c));
     pos_ += n;

@@ -248,13 +248,15 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
     double nll = 0.0, weighted_nll = 0.0;
     int trimmed = 0;
     const bool trimming = bc->trim > 0.0 && !discrete();
+    // The trim distance in action units, per dimension: trim standard deviations.
+    const Eigen::ArrayXd trim_distance =
+        trimming ? Eigen::ArrayXd(bc->trim * bc_log_std.template cast<double>().array().exp())
+                 : Eigen::ArrayXd();
     for (int j = 0; j < m; ++j) {
       double w = weighted ? static_cast<double>(bc->weights[j]) : 1.0;
       if (trimming) {
         for (Eigen::Index i = 0; i < out.rows(); ++i) {
-          const double z = std::abs(static_cast<double>(bc->actions(i, j) - out(i, j))) /
-                           std::exp(static_cast<double>(bc_log_std[i]));
-          if (z > bc->trim) {
+          if (std::abs(static_cast<double>(bc->actions(i, j) - out(i, j))) > trim_distance[i]) {
             w = 0.0;
             ++trimmed;
             break;

@@ -30,6 +30,15 @@ double sigmoid(double z) {
 // Uniform index in [0, n) from the engine (portable, unlike std::uniform_int_distribution).
 int uniformIndex(Rng& rng, int n) { return static_cast<int>(rng() % static_cast<std::uint64_t>(n)); }
 
+// What a constraint value C is divided by (rcbc.normalization): |R_max|, |threshold| or 1; a
+// scale of ~0 counts as 1.
+double constraintScale(const RcbcConfig& rc, double threshold) {
+  double scale = 1.0;
+  if (rc.normalization == ConstraintNormalization::RMax) scale = std::abs(rc.r_max);
+  if (rc.normalization == ConstraintNormalization::Threshold) scale = std::abs(threshold);
+  return scale > 1e-12 ? scale : 1.0;
+}
+
 void shuffle(std::vector<int>& v, Rng& rng) {
   for (int i = static_cast<int>(v.size()) - 1; i > 0; --i) std::swap(v[i], v[uniformIndex(rng, i + 1)]);
 }
@@ -180,9 +189,8 @@ struct Collector {
   envs::Step step;
   bool need_reset = true;
   long long episodes_started = 0;
-  long long episode_id = 0;  // episodes_started * collectors + index: unique across collectors
-  int episode_alpha = 0;  // alpha-conditioned training: alpha entry (multiplier bin) of the running episode
-  double episode_alpha_value = 0.0;  // and its alpha (the entry's, or drawn uniformly in the range)
+  long long episode_id = 0;    // episodes_started * collectors + index: unique across collectors
+  double episode_alpha = 0.0;  // alpha-conditioned training: the running episode's alpha
   double episode_return = 0.0;
   double episode_discounted_return = 0.0;  // sum_t gamma^t r_t since the reset
   double episode_discount = 1.0;           // gamma^t of the next reward
@@ -201,8 +209,8 @@ struct Collector {
   // This iteration: the buffer slice [begin, end) and what finished in it.
   int begin = 0, end = 0;
   std::vector<double> finished_returns, finished_discounted, finished_old_value;
-  std::vector<int> finished_lengths, finished_alpha;
-  std::vector<double> finished_alpha_value;
+  std::vector<int> finished_lengths;
+  std::vector<double> finished_alpha;
   std::vector<long long> finished_ids;
   std::vector<double> metric_sums;
   int divergences = 0;
@@ -212,29 +220,28 @@ struct Collector {
 struct Trainer::Impl {
   Rng batch_rng;
   double alpha = 0.8;
-  // Alpha-conditioned training: the alpha list and the alpha index of every stored step.
+  // Alpha-conditioned training: the alpha list (the multiplier bins) and the alpha of every
+  // stored step.
   std::vector<double> alpha_samples;
   bool alpha_uniform = false;
-  std::vector<int> pair_alpha;
-  std::vector<double> pair_alpha_value;
+  std::vector<double> pair_alpha;
   int lambda_cells = 1;  // alpha-conditioned: multiplier entries per alpha (cells if tabular, else 1)
   bool samplingAlpha() const { return !alpha_samples.empty(); }
   // The multiplier entry of alpha entry k in discrete state s (s < 0 or global: the alpha's first).
   int alphaLambdaIndex(int k, int s) const { return k * lambda_cells + (lambda_cells > 1 && s >= 0 ? s : 0); }
-  double inputAlpha(const Collector& c) const { return samplingAlpha() ? c.episode_alpha_value : alpha; }
-  // One draw: an entry of the list, or (alpha_uniform) an alpha uniform in [min, max] of the list
-  // whose multiplier bin is the nearest entry.
-  int drawAlpha(Rng& rng, double& value) const {
-    const int n = static_cast<int>(alpha_samples.size());
-    if (!alpha_uniform) {
-      const int k = uniformIndex(rng, n);
-      value = alpha_samples[k];
-      return k;
-    }
-    const auto [lo, hi] = std::minmax_element(alpha_samples.begin(), alpha_samples.end());
-    value = *lo + (*hi - *lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
-    return nearestAlpha(value);
+  // The multiplier value of bin k in discrete state s; a cell never visited (tabular, s < 0)
+  // carries no constraint information: the initial lambda.
+  double binLambda(const LagrangeMultiplier& multiplier, int k, int s) const {
+    return lambda_cells > 1 && s < 0 ? multiplier.config().initial : multiplier.value(alphaLambdaIndex(k, s));
   }
+  double inputAlpha(const Collector& c) const { return samplingAlpha() ? c.episode_alpha : alpha; }
+  // One draw: an entry of the list, or (alpha_uniform) an alpha uniform in [min, max] of the list.
+  double drawAlpha(Rng& rng) const {
+    if (!alpha_uniform) return alpha_samples[uniformIndex(rng, static_cast<int>(alpha_samples.size()))];
+    const auto [lo, hi] = std::minmax_element(alpha_samples.begin(), alpha_samples.end());
+    return *lo + (*hi - *lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
+  }
+  // The multiplier bin of an alpha: the nearest list entry.
   int nearestAlpha(double a) const {
     int best = 0;
     for (int k = 1; k < static_cast<int>(alpha_samples.size()); ++k) {
@@ -326,7 +333,7 @@ struct Trainer::Impl {
           old->makeInputs(c.step.observation, c.old_input);
           c.episode_old_value = old->value(c.old_input);
         }
-        if (samplingAlpha()) c.episode_alpha = drawAlpha(c.alpha_rng, c.episode_alpha_value);
+        if (samplingAlpha()) c.episode_alpha = drawAlpha(c.alpha_rng);
       }
       if (policy.config().normalize_observations) {
         policy.normalizer().update(c.step.observation);
@@ -349,7 +356,6 @@ struct Trainer::Impl {
       buf.discrete_states[t] = c.step.discrete_state;
       buf.episode_ids[t] = c.episode_id;
       pair_alpha[t] = c.episode_alpha;
-      pair_alpha_value[t] = c.episode_alpha_value;
 
       c.env->step(c.env_action, c.step);
       ++c.episode_length;
@@ -391,7 +397,6 @@ struct Trainer::Impl {
         c.finished_discounted.push_back(c.episode_discounted_return);
         c.finished_ids.push_back(c.episode_id);
         c.finished_alpha.push_back(c.episode_alpha);
-        c.finished_alpha_value.push_back(c.episode_alpha_value);
         if (correcting_episodes) c.finished_old_value.push_back(c.episode_old_value);
         c.need_reset = true;
       }
@@ -609,8 +614,7 @@ Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& confi
   m.buffer.reset(policy_.inputSize(), policy_.actionSize(), ppo.steps_per_iteration);
   for (Collector& c : m.collectors) c.raw_action.resize(policy_.actionSize());
   m.perm.resize(ppo.steps_per_iteration);
-  m.pair_alpha.assign(ppo.steps_per_iteration, 0);
-  m.pair_alpha_value.assign(ppo.steps_per_iteration, 0.0);
+  m.pair_alpha.assign(ppo.steps_per_iteration, 0.0);
 }
 
 Trainer::~Trainer() = default;
@@ -635,9 +639,7 @@ double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state)
     return impl_->lambdaNetAt(in.topRows(policy_.observationSize()));
   }
   if (impl_->samplingAlpha()) {
-    const int best = impl_->nearestAlpha(impl_->alpha);
-    if (impl_->lambda_cells > 1 && discrete_state < 0) return multiplier_.config().initial;
-    return multiplier_.value(impl_->alphaLambdaIndex(best, discrete_state));
+    return impl_->binLambda(multiplier_, impl_->nearestAlpha(impl_->alpha), discrete_state);
   }
   if (multiplier_.numStates() > 1) {
     return discrete_state >= 0 ? multiplier_.value(discrete_state) : multiplier_.config().initial;
@@ -685,7 +687,6 @@ IterationStats Trainer::iterate() {
     c.finished_old_value.clear();
     c.finished_lengths.clear();
     c.finished_alpha.clear();
-    c.finished_alpha_value.clear();
     c.finished_ids.clear();
     c.metric_sums.assign(stats.metric_names.size(), 0.0);
     c.divergences = 0;
@@ -731,8 +732,7 @@ IterationStats Trainer::iterate() {
   std::vector<double> finished_discounted;
   std::unordered_map<long long, double> finished_by_id;      // the constraint's return per episode
   std::unordered_map<long long, double> finished_old_value;  // correction: V_old(s0) per episode
-  std::vector<int> finished_alpha;
-  std::vector<double> finished_alpha_value;
+  std::vector<double> finished_alpha;
   for (Collector& c : m.collectors) {
     for (std::size_t e = 0; e < c.finished_returns.size(); ++e) {
       finished_returns.push_back(c.finished_returns[e]);
@@ -742,7 +742,6 @@ IterationStats Trainer::iterate() {
                                               ? c.finished_discounted[e]
                                               : c.finished_returns[e];
       finished_alpha.push_back(c.finished_alpha[e]);
-      finished_alpha_value.push_back(c.finished_alpha_value[e]);
       if (correcting_episodes) finished_old_value[c.finished_ids[e]] = c.finished_old_value[e];
     }
     for (std::size_t k = 0; k < stats.metric_means.size(); ++k) stats.metric_means[k] += c.metric_sums[k];
@@ -851,8 +850,7 @@ IterationStats Trainer::iterate() {
   stats.threshold = threshold();
   stats.constraint = kNaN;
   std::vector<double> pair_c(T, kNaN);  // per-pair C (NaN: no estimate)
-  double scale = 1.0;
-  std::vector<double> alpha_c;  // alpha-conditioned training: C per alpha entry (normalised)
+  std::vector<double> alpha_c;          // alpha-conditioned training: C per alpha entry (normalised)
   std::vector<int> alpha_count;
   if (m.samplingAlpha()) {
     const int K = static_cast<int>(m.alpha_samples.size());
@@ -861,8 +859,8 @@ IterationStats Trainer::iterate() {
     double c_sum = 0.0, threshold_sum = 0.0;
     const bool discounted = rc.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
     for (std::size_t e = 0; e < finished_returns.size(); ++e) {
-      const int k = finished_alpha[e];
-      const double r_hat = finished_alpha_value[e] * rc.r_max;  // the episode's own threshold
+      const int k = m.nearestAlpha(finished_alpha[e]);
+      const double r_hat = finished_alpha[e] * rc.r_max;  // the episode's own threshold
       const double g = discounted ? finished_discounted[e] : finished_returns[e];
       alpha_c[k] += g - r_hat;
       ++alpha_count[k];
@@ -873,16 +871,12 @@ IterationStats Trainer::iterate() {
     if (tabular) {
       for (int t = 0; t < T; ++t) {
         const auto it = finished_by_id.find(buf.episode_ids[t]);
-        if (it != finished_by_id.end()) pair_c[t] = it->second - m.pair_alpha_value[t] * rc.r_max;
+        if (it != finished_by_id.end()) pair_c[t] = it->second - m.pair_alpha[t] * rc.r_max;
       }
     }
     for (int k = 0; k < K; ++k) {
-      double sk = 1.0;
-      if (rc.normalization == ConstraintNormalization::RMax) sk = std::abs(rc.r_max);
-      if (rc.normalization == ConstraintNormalization::Threshold)
-        sk = std::abs(m.alpha_samples[k] * rc.r_max);
-      if (!(sk > 1e-12)) sk = 1.0;
-      if (alpha_count[k] > 0) alpha_c[k] /= alpha_count[k] * sk;
+      if (alpha_count[k] > 0)
+        alpha_c[k] /= alpha_count[k] * constraintScale(rc, m.alpha_samples[k] * rc.r_max);
     }
     if (!finished_returns.empty()) {
       stats.constraint = c_sum / finished_returns.size();
@@ -936,9 +930,7 @@ IterationStats Trainer::iterate() {
       if (it != finished_by_id.end()) pair_c[t] = it->second - stats.threshold;
     }
   }
-  if (rc.normalization == ConstraintNormalization::RMax) scale = std::abs(rc.r_max);
-  if (rc.normalization == ConstraintNormalization::Threshold) scale = std::abs(stats.threshold);
-  if (!(scale > 1e-12)) scale = 1.0;
+  const double scale = constraintScale(rc, stats.threshold);
 
   if (rcbc) {
     if (m.samplingAlpha() && tabular) {
@@ -947,14 +939,9 @@ IterationStats Trainer::iterate() {
       for (int t = 0; t < T; ++t) {
         const int s = buf.discrete_states[t];
         if (s < 0 || !std::isfinite(pair_c[t])) continue;
-        const int k = m.pair_alpha[t];
+        const int k = m.nearestAlpha(m.pair_alpha[t]);
         const int i = m.alphaLambdaIndex(k, s);
-        double sk = 1.0;
-        if (rc.normalization == ConstraintNormalization::RMax) sk = std::abs(rc.r_max);
-        if (rc.normalization == ConstraintNormalization::Threshold)
-          sk = std::abs(m.alpha_samples[k] * rc.r_max);
-        if (!(sk > 1e-12)) sk = 1.0;
-        c_sum[i] += pair_c[t] / sk;
+        c_sum[i] += pair_c[t] / constraintScale(rc, m.alpha_samples[k] * rc.r_max);
         ++count[i];
       }
       for (int i = 0; i < multiplier_.numStates(); ++i) {
@@ -1020,10 +1007,8 @@ IterationStats Trainer::iterate() {
     }
   } else if (m.samplingAlpha()) {
     for (int t = 0; t < T; ++t) {
-      const int s = buf.discrete_states[t];
-      m.pair_lambda[t] =
-          static_cast<float>(tabular && s < 0 ? multiplier_.config().initial
-                                              : multiplier_.value(m.alphaLambdaIndex(m.pair_alpha[t], s)));
+      m.pair_lambda[t] = static_cast<float>(
+          m.binLambda(multiplier_, m.nearestAlpha(m.pair_alpha[t]), buf.discrete_states[t]));
     }
     // demo_lambda unused: each BC sample draws its own alpha entry below (tabular: the cell of
     // the demonstrated state, resolved here).
@@ -1112,13 +1097,9 @@ IterationStats Trainer::iterate() {
           }
           float l = 0.0f;
           if (m.samplingAlpha()) {
-            double alpha_value = 0.0;
-            const int a = m.drawAlpha(m.batch_rng, alpha_value);
-            c.inputs(obs_size, k) = static_cast<float>(alpha_value);
-            // A demonstrated cell never visited carries no constraint information: initial lambda.
-            l = static_cast<float>(tabular && m.demo_states[j] < 0
-                                       ? multiplier_.config().initial
-                                       : multiplier_.value(m.alphaLambdaIndex(a, m.demo_states[j])));
+            const double a = m.drawAlpha(m.batch_rng);
+            c.inputs(obs_size, k) = static_cast<float>(a);
+            l = static_cast<float>(m.binLambda(multiplier_, m.nearestAlpha(a), m.demo_states[j]));
           } else {
             l = m.demo_lambda[j];
           }
