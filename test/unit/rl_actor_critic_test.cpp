@@ -26,6 +26,16 @@ void randomize(Eigen::MatrixXd& m, rcbc::Rng& rng, double scale = 1.0) {
   for (int i = 0; i < m.size(); ++i) m.data()[i] = scale * rcbc::nn::standardNormal(rng);
 }
 
+// A BC batch of m random inputs whose demonstrated actions are the policy's mean.
+rcbc::rl::BcBatch<double> bcBatchAtMean(ActorCritic<double>& ac, int m, rcbc::Rng& rng) {
+  rcbc::rl::BcBatch<double> bc;
+  bc.inputs.resize(ac.inputSize(), m);
+  randomize(bc.inputs, rng);
+  rcbc::nn::MlpCache<double> cache;
+  bc.actions = ac.actor().forward(ac.parameters().data(), bc.inputs, cache);
+  return bc;
+}
+
 void checkLossGradient(bool discrete, bool alpha_conditioned) {
   rcbc::Rng rng(17);
   const int obs = 3, n = 6, m = 5;
@@ -116,12 +126,8 @@ TEST(ActorCriticTest, TrimmedBcLeavesOutFarPairsOnly) {
   cfg.initial_log_std = -1.0;  // sigma 0.37
   ActorCritic<double> ac(box(2, -10, 10), box(1, -1, 1), cfg, rng);
   const int m = 6;
-  rcbc::rl::BcBatch<double> bc;
-  bc.inputs.resize(ac.inputSize(), m);
-  randomize(bc.inputs, rng);
-  rcbc::nn::MlpCache<double> cache;
-  const Eigen::MatrixXd mean = ac.actor().forward(ac.parameters().data(), bc.inputs, cache);
-  bc.actions = mean;
+  rcbc::rl::BcBatch<double> bc = bcBatchAtMean(ac, m, rng);
+  const Eigen::MatrixXd mean = bc.actions;
   for (int j = 0; j < m; ++j) bc.actions(0, j) += 0.2 * (j % 2 ? 1 : -1);  // 0.54 sigma away
   bc.actions(0, 3) = mean(0, 3) + 2.0;                                     // 5.4 sigma away
   bc.weights = Eigen::RowVectorXd::Constant(m, 0.5);
@@ -152,11 +158,7 @@ TEST(ActorCriticTest, BcStdFloorStopsTheGaussianShrinking) {
   cfg.initial_log_std = -3.0;  // sigma 0.05
   ActorCritic<double> ac(box(2, -10, 10), box(2, -1, 1), cfg, rng);
   const int m = 5;
-  rcbc::rl::BcBatch<double> bc;
-  bc.inputs.resize(ac.inputSize(), m);
-  randomize(bc.inputs, rng);
-  rcbc::nn::MlpCache<double> cache;
-  bc.actions = ac.actor().forward(ac.parameters().data(), bc.inputs, cache);
+  rcbc::rl::BcBatch<double> bc = bcBatchAtMean(ac, m, rng);
   for (int j = 0; j < m; ++j) bc.actions(0, j) += 0.01 * (j - 2);
   rcbc::rl::LossCoefficients coef;
   const int log_std = ac.logStdOffset();
