@@ -185,4 +185,16 @@ if(RCBC_CORE_ONLY OR CATKIN_ENABLE_TESTING)
   if(EXISTS ${PROJECT_SOURCE_DIR}/test/fuzz/CMakeLists.txt)
     add_subdirectory(test/fuzz)
   endif()
+
+  if(NOT RCBC_CORE_ONLY)
+    # test/scripts/<name>_test.py: Python unittests of the scripts in scripts/, each writing its own
+    # JUnit result (--xunit) for catkin_test_results.
+    file(GLOB RCBC_SCRIPT_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/scripts/*_test.py)
+    foreach(src ${RCBC_SCRIPT_TESTS})
+      get_filename_component(name ${src} NAME_WE)
+      catkin_run_tests_target("scripts" ${name} "scripts-${name}.xml"
+        COMMAND "/usr/bin/python3 ${src} --xunit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/scripts-${name}.xml"
+        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    endforeach()
+  endif()
 endif()
