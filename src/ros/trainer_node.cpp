@@ -437,15 +437,13 @@ void TrainerNode::writeCsv(const rcbc::rl::IterationStats& s) {
 void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_per_iteration) {
   const std::string of = last_iteration_ ? "/" + std::to_string(last_iteration_) : "";
   const double left = last_iteration_ ? (last_iteration_ - s.iteration) * seconds_per_iteration : NAN;
-  // An alpha-conditioned run has one multiplier per listed alpha (global): show each, since the
-  // mean lambda over the iteration's pairs and the deployment alpha say little about them.
+  // An alpha-conditioned run has one multiplier per listed alpha: show each, since the mean
+  // lambda over the iteration's pairs and the deployment alpha say little about them.
   std::string per_alpha;
-  const auto& alphas = config_.rcbc.alpha_samples;
-  if (!alphas.empty() && trainer_->multiplier().numStates() == static_cast<int>(alphas.size())) {
-    per_alpha = " | lambda per alpha";
-    for (std::size_t k = 0; k < alphas.size(); ++k)
-      per_alpha += " " + num(alphas[k], 3) + ":" + num(trainer_->multiplier().value(static_cast<int>(k)), 3);
-  }
+  const std::vector<double> lambdas = trainer_->lambdaPerAlpha();
+  if (!lambdas.empty()) per_alpha = " | lambda per alpha";
+  for (std::size_t k = 0; k < lambdas.size(); ++k)
+    per_alpha += " " + num(config_.rcbc.alpha_samples[k], 3) + ":" + num(lambdas[k], 3);
   ROS_INFO(
       "trainer: it %d%s | steps %lld | return %s | lambda %s | constraint %s | alpha %s%s | %.0f steps/s | "
       "%s "

@@ -166,6 +166,7 @@ TEST(RcbcCorridorTest, AlphaConditionedPolicyCoversSeveralThresholds) {
   EXPECT_EQ(t.multiplier().numStates(), 2);
   EXPECT_EQ(t.multiplier().value(0), 0.0);
   EXPECT_GT(t.multiplier().value(1), 0.0);
+  EXPECT_EQ(t.lambdaPerAlpha(), (std::vector<double>{t.multiplier().value(0), t.multiplier().value(1)}));
   t.setAlpha(0.4);
   EXPECT_EQ(greedyEnd(t, env), 0);
   EXPECT_EQ(t.lambdaAt(CorridorEnv::oneHot(2), 2), t.multiplier().value(0));
@@ -188,6 +189,32 @@ TEST(RcbcCorridorTest, AlphaConditionedPolicyCoversSeveralThresholds) {
   TrainerConfig bad = cfg;
   bad.policy.alpha_conditioned = false;
   EXPECT_THROW(Trainer(env, bad, &demos), std::invalid_argument);
+}
+
+TEST(RcbcCorridorTest, LambdaPerAlphaIsTheMeanOfEachAlphasTable) {
+  // What trainer_node's progress line shows: one value per listed alpha, in list order; a
+  // tabular multiplier keeps one table per alpha, laid out alpha-major.
+  CorridorEnv env;
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
+  TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Tabular, 1);
+  cfg.policy.alpha_conditioned = true;
+  cfg.rcbc.alpha_samples = {0.4, 0.8};
+  Trainer t(env, cfg, &demos);
+  for (int i = 0; i < 5; ++i) t.iterate();
+  const int cells = t.multiplier().numStates() / 2;
+  ASSERT_GT(cells, 1);
+  std::vector<double> expected(2, 0.0);
+  for (int k = 0; k < 2; ++k) {
+    for (int s = 0; s < cells; ++s) expected[k] += t.multiplier().value(k * cells + s) / cells;
+  }
+  const std::vector<double> lambdas = t.lambdaPerAlpha();
+  ASSERT_EQ(lambdas.size(), 2u);
+  EXPECT_DOUBLE_EQ(lambdas[0], expected[0]);
+  EXPECT_DOUBLE_EQ(lambdas[1], expected[1]);
+  EXPECT_NE(lambdas[0], lambdas[1]);  // each alpha's tables were updated by its own episodes
+
+  Trainer fixed(env, rcbcConfig(0.4, MultiplierKind::Tabular, 1), &demos);
+  EXPECT_TRUE(fixed.lambdaPerAlpha().empty());
 }
 
 TEST(RcbcCorridorTest, AlphaUniformDrawsEveryAlphaOfTheRange) {

@@ -271,6 +271,9 @@ class Trainer {
   // lambda(s) for any kind: global value, table entry of discrete_state, or the network at obs
   // (alpha-conditioned training: the entry of the alpha_samples value nearest to alpha()).
   double lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const;
+  // Alpha-conditioned training: each alpha_samples entry's lambda, in list order (tabular: the
+  // mean over that entry's table). Empty for a fixed-alpha run or a lambda network.
+  std::vector<double> lambdaPerAlpha() const;
   int iteration() const { return iteration_; }
   int numEnvs() const;
   long long envSteps() const { return env_steps_; }

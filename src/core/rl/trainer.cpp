@@ -631,6 +631,19 @@ double Trainer::alpha() const { return impl_->alpha; }
 int Trainer::numEnvs() const { return static_cast<int>(impl_->collectors.size()); }
 double Trainer::threshold() const { return impl_->alpha * config_.rcbc.r_max; }
 
+std::vector<double> Trainer::lambdaPerAlpha() const {
+  const Impl& m = *impl_;
+  std::vector<double> out;
+  if (!m.samplingAlpha() || config_.rcbc.multiplier == MultiplierKind::Network) return out;
+  for (std::size_t k = 0; k < m.alpha_samples.size(); ++k) {
+    double sum = 0.0;
+    for (int s = 0; s < m.lambda_cells; ++s)
+      sum += multiplier_.value(m.alphaLambdaIndex(static_cast<int>(k), s));
+    out.push_back(sum / m.lambda_cells);
+  }
+  return out;
+}
+
 double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const {
   if (config_.algorithm == Algorithm::Rcbc && config_.rcbc.multiplier == MultiplierKind::Network) {
     // The same input as in training: the policy's (optionally normalised) observation rows.
