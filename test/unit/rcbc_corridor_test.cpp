@@ -32,6 +32,14 @@ TrainerConfig rcbcConfig(double alpha, MultiplierKind kind, std::uint64_t seed) 
   return cfg;
 }
 
+// One policy for alpha 0.4 and 0.8 (the multiplier bins).
+TrainerConfig conditionedConfig(MultiplierKind kind, std::uint64_t seed) {
+  TrainerConfig cfg = rcbcConfig(0.4, kind, seed);
+  cfg.policy.alpha_conditioned = true;
+  cfg.rcbc.alpha_samples = {0.4, 0.8};
+  return cfg;
+}
+
 int greedyEnd(Trainer& t, rcbc::envs::Env& env) { return t.evaluate(env, 1, 7).paths.at(0).back(); }
 
 }  // namespace
@@ -158,9 +166,7 @@ TEST(RcbcCorridorTest, AlphaConditionedPolicyCoversSeveralThresholds) {
   // path left at alpha 0.4 and right at alpha 0.8 on every seed.
   CorridorEnv env;
   const auto demos = rcbc::test::corridorLeftDemonstrations();
-  TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Global, 1);
-  cfg.policy.alpha_conditioned = true;
-  cfg.rcbc.alpha_samples = {0.4, 0.8};
+  TrainerConfig cfg = conditionedConfig(MultiplierKind::Global, 1);
   Trainer t(env, cfg, &demos);
   for (int i = 0; i < 30; ++i) t.iterate();
   EXPECT_EQ(t.multiplier().numStates(), 2);
@@ -196,9 +202,7 @@ TEST(RcbcCorridorTest, LambdaPerAlphaIsTheMeanOfEachAlphasTable) {
   // tabular multiplier keeps one table per alpha, laid out alpha-major.
   CorridorEnv env;
   const auto demos = rcbc::test::corridorLeftDemonstrations();
-  TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Tabular, 1);
-  cfg.policy.alpha_conditioned = true;
-  cfg.rcbc.alpha_samples = {0.4, 0.8};
+  TrainerConfig cfg = conditionedConfig(MultiplierKind::Tabular, 1);
   Trainer t(env, cfg, &demos);
   for (int i = 0; i < 5; ++i) t.iterate();
   const int cells = t.multiplier().numStates() / 2;
@@ -230,9 +234,7 @@ TEST(RcbcCorridorTest, AlphaUniformDrawsEveryAlphaOfTheRange) {
     return std::abs(j - std::round(j));
   };
   for (bool uniform : {false, true}) {
-    TrainerConfig cfg = rcbcConfig(0.4, MultiplierKind::Global, 1);
-    cfg.policy.alpha_conditioned = true;
-    cfg.rcbc.alpha_samples = {0.4, 0.8};
+    TrainerConfig cfg = conditionedConfig(MultiplierKind::Global, 1);
     cfg.rcbc.alpha_uniform = uniform;
     Trainer t(env, cfg, &demos);
     double largest_off_grid = 0.0;
