@@ -52,21 +52,25 @@ TEST(PolicyAnswers, OneCommandPerStateWithItsStamp) {
     ros::WallDuration(0.01).sleep();
   ASSERT_GT(pub.getNumSubscribers(), 0u);
 
-  const int n = 300;
-  for (int k = 0; k < n; ++k) {
-    auto s = state(k);
-    if (k == 150) s.track_edges.resize(3);  // malformed: answered with the brake
-    pub.publish(s);
-    ros::WallDuration(0.001).sleep();
-  }
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(20);
   auto total = [&] {
     std::lock_guard<std::mutex> lock(mutex);
     std::size_t t = 0;
     for (const auto& [stamp, list] : answers) t += list.size();
     return t;
   };
-  while (total() < static_cast<std::size_t>(n) && ros::WallTime::now() < end) ros::WallDuration(0.01).sleep();
+  // Lock-step, as the bridge drives it: the next state once the last one is answered. (Published
+  // 1 ms apart, states beyond the node's subscriber queue were dropped whenever the shared
+  // spinner stalled for ~10 ms: 266 of 300 answered once in CI.)
+  const int n = 300;
+  for (int k = 0; k < n; ++k) {
+    auto s = state(k);
+    if (k == 150) s.track_edges.resize(3);  // malformed: answered with the brake
+    pub.publish(s);
+    const ros::WallTime answer_end = ros::WallTime::now() + ros::WallDuration(2);
+    while (total() < static_cast<std::size_t>(k + 1) && ros::WallTime::now() < answer_end)
+      ros::WallDuration(0.0005).sleep();
+    ASSERT_GE(total(), static_cast<std::size_t>(k + 1)) << "state " << k << " got no command within 2 s";
+  }
   ros::WallDuration(0.3).sleep();  // any extra command would arrive by now
 
   std::lock_guard<std::mutex> lock(mutex);
