@@ -11,6 +11,7 @@ import pathlib
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 import xml.etree.ElementTree as ET
 
@@ -113,13 +114,13 @@ class PlotFrontierCheck(unittest.TestCase):
         self.assertNotIn("laps", out)
 
 
-def write_xunit(result, path, seconds):
+def write_xunit(test_ids, result, path, seconds):
     """A JUnit XML file for catkin_test_results: one testcase per test, failures with their trace."""
     suite = ET.Element("testsuite", name="plot_frontier_test", tests=str(result.testsRun),
                        failures=str(len(result.failures)), errors=str(len(result.errors)), time=f"{seconds:.3f}")
     bad = {t.id(): ("failure", tb) for t, tb in result.failures}
     bad.update({t.id(): ("error", tb) for t, tb in result.errors})
-    for test_id in result.ran:
+    for test_id in test_ids:
         case = ET.SubElement(suite, "testcase", classname="PlotFrontierCheck", name=test_id.rsplit(".", 1)[-1])
         if test_id in bad:
             kind, tb = bad[test_id]
@@ -128,23 +129,16 @@ def write_xunit(result, path, seconds):
     ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)
 
 
-class RecordingResult(unittest.TextTestResult):
-    def startTest(self, test):
-        super().startTest(test)
-        self.ran = getattr(self, "ran", []) + [test.id()]
-
-
 if __name__ == "__main__":
     xunit = None
     if len(sys.argv) == 3 and sys.argv[1] == "--xunit":
         xunit = sys.argv[2]
     elif len(sys.argv) != 1:
         sys.exit("usage: plot_frontier_test.py [--xunit RESULT.xml]")
-    import time
-
     start = time.monotonic()
     suite = unittest.defaultTestLoader.loadTestsFromTestCase(PlotFrontierCheck)
-    result = unittest.TextTestRunner(verbosity=2, resultclass=RecordingResult).run(suite)
+    test_ids = [t.id() for t in suite]  # before the run: a suite lets go of its tests as they finish
+    result = unittest.TextTestRunner(verbosity=2).run(suite)
     if xunit:
-        write_xunit(result, xunit, time.monotonic() - start)
+        write_xunit(test_ids, result, xunit, time.monotonic() - start)
     sys.exit(0 if result.wasSuccessful() else 1)
