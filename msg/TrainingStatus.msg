@@ -4,7 +4,8 @@ uint32 iteration
 uint64 env_steps              # environment steps so far
 float64 alpha                 # current alpha (threshold = alpha * R_max)
 float64 threshold             # current reward threshold R-hat
-float64 lambda                # Lagrange multiplier (mean over states when state-dependent)
+float64 lambda                # RCBC's Lagrange multiplier (mean over states when state-dependent; 0 otherwise)
+float64 mu                    # Constrain2's multiplier of its BC constraint (0 otherwise)
 float64 constraint_value      # E[Q] - R-hat on this iteration's data (>= 0: constraint holds)
 float64 episode_return        # mean undiscounted return of episodes finished this iteration
 float64 bc_loss               # behaviour-cloning loss (NLL of demonstrated actions)

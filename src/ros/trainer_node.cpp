@@ -288,7 +288,7 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     if (!csv_) throw std::runtime_error("cannot write the training log " + csv_path_ + " (~log_dir)");
     csv_
         << "iteration,env_steps,episodes,return,length,alpha,threshold,lambda,constraint,bc_loss,policy_loss,"
-           "value_loss,entropy,approx_kl,divergences,steps_per_second";
+           "value_loss,entropy,approx_kl,divergences,steps_per_second,mu";
     for (const auto& m : env_->metricNames()) csv_ << "," << m;
     csv_ << "\n" << std::flush;
   }
@@ -412,6 +412,7 @@ void TrainerNode::publishStatus(const rcbc::rl::IterationStats& s) {
   msg.alpha = s.alpha;
   msg.threshold = s.threshold;
   msg.lambda = s.lambda;
+  msg.mu = s.mu;
   msg.constraint_value = s.constraint;
   msg.episode_return = s.mean_episode_return;
   msg.bc_loss = s.bc_loss;
@@ -429,7 +430,7 @@ void TrainerNode::writeCsv(const rcbc::rl::IterationStats& s) {
        << "," << num(s.mean_episode_length, 7) << "," << num(s.alpha, 7) << "," << num(s.threshold, 7) << ","
        << num(s.lambda, 7) << "," << num(s.constraint, 7) << "," << num(s.bc_loss, 7) << ","
        << num(s.policy_loss, 7) << "," << num(s.value_loss, 7) << "," << num(s.entropy, 7) << ","
-       << num(s.approx_kl, 7) << "," << s.divergences << "," << num(s.steps_per_second, 7);
+       << num(s.approx_kl, 7) << "," << s.divergences << "," << num(s.steps_per_second, 7) << "," << num(s.mu, 7);
   for (double v : s.metric_means) csv_ << "," << num(v, 7);
   csv_ << "\n" << std::flush;
 }
@@ -445,10 +446,12 @@ void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_
   for (std::size_t k = 0; k < lambdas.size(); ++k)
     per_alpha += " " + num(config_.rcbc.alpha_samples[k], 3) + ":" + num(lambdas[k], 3);
   ROS_INFO(
-      "trainer: it %d%s | steps %lld | return %s | lambda %s | constraint %s | alpha %s%s | %.0f steps/s | "
+      "trainer: it %d%s | steps %lld | return %s | %s %s | constraint %s | alpha %s%s | %.0f steps/s | "
       "%s "
       "left",
-      s.iteration, of.c_str(), s.env_steps, num(s.mean_episode_return, 5).c_str(), num(s.lambda, 4).c_str(),
+      s.iteration, of.c_str(), s.env_steps, num(s.mean_episode_return, 5).c_str(),
+      config_.algorithm == rcbc::rl::Algorithm::Constrain2 ? "mu" : "lambda",
+      num(config_.algorithm == rcbc::rl::Algorithm::Constrain2 ? s.mu : s.lambda, 4).c_str(),
       num(s.constraint, 4).c_str(), num(s.alpha, 3).c_str(), per_alpha.c_str(), s.steps_per_second,
       params_.iterations ? duration(left).c_str() : "unlimited, Ctrl-C to stop,");
 }

@@ -296,7 +296,7 @@ class ExperimentRunner {
     std::ofstream csv(out_ / "runs" / (id + ".csv"));
     const auto metric_names = env->metricNames();
     csv << "iteration,env_steps,episodes,return,length,alpha,threshold,lambda,constraint,bc_loss,policy_loss,"
-           "value_loss,entropy,approx_kl,divergences,steps_per_second";
+           "value_loss,entropy,approx_kl,divergences,steps_per_second,mu";
     for (const auto& m : metric_names) csv << "," << m;
     if (x_.eval_every > 0) {
       csv << ",eval_return";
@@ -312,7 +312,7 @@ class ExperimentRunner {
           << num(stats.alpha) << "," << num(stats.threshold) << "," << num(stats.lambda) << ","
           << num(stats.constraint) << "," << num(stats.bc_loss) << "," << num(stats.policy_loss) << ","
           << num(stats.value_loss) << "," << num(stats.entropy) << "," << num(stats.approx_kl) << ","
-          << stats.divergences << "," << num(stats.steps_per_second);
+          << stats.divergences << "," << num(stats.steps_per_second) << "," << num(stats.mu);
       for (double v : stats.metric_means) csv << "," << num(v);
       if (x_.eval_every > 0) {
         if (it % x_.eval_every == 0 || it == iterations) {

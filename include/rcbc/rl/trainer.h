@@ -189,7 +189,7 @@ struct TrainerConfig {
 
 // The reward constraint (threshold, constraint) is reported for every algorithm, from
 // rcbc.alpha and rcbc.r_max, so baselines can be compared on it; lambda is RCBC's multiplier
-// (mu for Constrain2, 0 otherwise).
+// (0 otherwise), mu Constrain2's (0 otherwise).
 struct IterationStats {
   int iteration = 0;                      // 1 for the first call
   long long env_steps = 0;                // total so far (estimate_steps included)
@@ -203,7 +203,8 @@ struct IterationStats {
   int divergences = 0;                    // steps with Step::diverged this iteration
   double alpha = 0.0;
   double threshold = 0.0;   // R_hat (mean over visited pairs when correcting)
-  double lambda = 0.0;      // multiplier after the update, mean over this iteration's visited pairs
+  double lambda = 0.0;      // RCBC's multiplier after the update, mean over this iteration's visited pairs
+  double mu = 0.0;          // Constrain2's multiplier mu after the update
   double constraint = 0.0;  // C = E_hat[Q] - R_hat (unnormalised); NaN if not estimated
   double bc_loss = 0.0;     // mean BC NLL over the minibatches (NaN if no demonstrations)
   double bc_trimmed = 0.0;  // mean share of BC pairs left out by rcbc.bc_trim

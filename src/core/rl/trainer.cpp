@@ -1041,7 +1041,8 @@ IterationStats Trainer::iterate() {
     m.pair_lambda.setConstant(static_cast<float>(multiplier_.value()));
     if (use_demos) m.demo_lambda.setConstant(static_cast<float>(multiplier_.value()));
   }
-  stats.lambda = (rcbc || alg == Algorithm::Constrain2) ? static_cast<double>(m.pair_lambda.mean()) : 0.0;
+  stats.lambda = rcbc ? static_cast<double>(m.pair_lambda.mean()) : 0.0;
+  stats.mu = alg == Algorithm::Constrain2 ? multiplier_.value() : 0.0;
 
   // ---- PPO epochs over minibatches (with BC minibatches alongside) -------------------------
   const bool with_bc = (rcbc || alg == Algorithm::Constrain2) && use_demos;
