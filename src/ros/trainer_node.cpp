@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "rcbc/envs/env_factory.h"
+#include "rcbc/rl/algorithm.h"
 #include "rcbc/rl/trainer_options.h"
 #include "rcbc/ros/private_parameters.h"
 #include "rcbc/ros/transition_bag.h"
@@ -86,11 +87,6 @@ std::string duration(double seconds) {
   os << std::setw(s >= 3600 ? 2 : 1) << std::setfill('0') << (s / 60) % 60 << "m" << std::setw(2) << s % 60
      << "s";
   return os.str();
-}
-
-bool usesDemonstrations(rcbc::rl::Algorithm a) {
-  return a == rcbc::rl::Algorithm::Rcbc || a == rcbc::rl::Algorithm::Constrain2 ||
-         a == rcbc::rl::Algorithm::PpoGail;
 }
 
 }  // namespace
@@ -225,16 +221,16 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
       throw std::invalid_argument("parameter " + private_nh_.resolveName("init_checkpoint") +
                                   ": no such file " + params_.init_checkpoint);
     if (params_.init_mode == "correct") {
-      if (config_.algorithm != rcbc::rl::Algorithm::Rcbc)
+      if (config_.algorithm != "rcbc")
         throw std::invalid_argument(
             "parameter " + private_nh_.resolveName("init_checkpoint") +
             " with ~init_mode correct needs ~algorithm rcbc (model correction, Eq. 7); "
             "use ~init_mode resume to continue a " +
-            rcbc::rl::toString(config_.algorithm) + " run");
+            config_.algorithm + " run");
       config_.rcbc.correction_checkpoint = params_.init_checkpoint;
     }
   }
-  if (params_.run_name.empty()) params_.run_name = rcbc::rl::toString(config_.algorithm) + "_" + params_.env;
+  if (params_.run_name.empty()) params_.run_name = config_.algorithm + "_" + params_.env;
 
   // ~num_workers envs; TORCS ones each start their own TORCS on ports base + i (base: the
   // env_options port, default 3001), so the instances never share a port.
@@ -261,8 +257,8 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   }
 
   loadDemonstrations();
-  if (usesDemonstrations(config_.algorithm) && !has_demonstrations_)
-    throw std::invalid_argument("~algorithm " + rcbc::rl::toString(config_.algorithm) +
+  if (rcbc::rl::needsDemonstrations(config_.algorithm) && !has_demonstrations_)
+    throw std::invalid_argument("~algorithm " + config_.algorithm +
                                 " needs demonstrations, and none could be read: set parameter " +
                                 private_nh_.resolveName("demonstrations") + " to usable bags");
   std::vector<rcbc::envs::Env*> envs{env_.get()};
@@ -297,7 +293,7 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   checkpoint_pub_ = private_nh_.advertise<std_msgs::String>("checkpoint", 10, true);
   set_alpha_srv_ = private_nh_.advertiseService("set_alpha", &TrainerNode::setAlphaCallback, this);
   ROS_INFO("trainer: %s on %s, alpha %s in [%s, %s], %s iterations, checkpoints in %s%s",
-           rcbc::rl::toString(config_.algorithm).c_str(), params_.env.c_str(), num(alpha_).c_str(),
+           config_.algorithm.c_str(), params_.env.c_str(), num(alpha_).c_str(),
            num(params_.alpha_min).c_str(), num(params_.alpha_max).c_str(),
            params_.iterations ? std::to_string(params_.iterations).c_str() : "unlimited",
            params_.checkpoint_dir.c_str(), csv_path_.empty() ? "" : (", log " + csv_path_).c_str());
@@ -450,8 +446,8 @@ void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_
       "%s "
       "left",
       s.iteration, of.c_str(), s.env_steps, num(s.mean_episode_return, 5).c_str(),
-      config_.algorithm == rcbc::rl::Algorithm::Constrain2 ? "mu" : "lambda",
-      num(config_.algorithm == rcbc::rl::Algorithm::Constrain2 ? s.mu : s.lambda, 4).c_str(),
+      config_.algorithm == "constrain2" ? "mu" : "lambda",
+      num(config_.algorithm == "constrain2" ? s.mu : s.lambda, 4).c_str(),
       num(s.constraint, 4).c_str(), num(s.alpha, 3).c_str(), per_alpha.c_str(), s.steps_per_second,
       params_.iterations ? duration(left).c_str() : "unlimited, Ctrl-C to stop,");
 }

@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "rcbc/envs/env_factory.h"
+#include "rcbc/rl/algorithm.h"
 #include "rcbc/rl/trainer.h"
 #include "rcbc/rl/trainer_options.h"
 #include "rcbc/ros/transition_bag.h"
@@ -166,9 +167,7 @@ Experiment loadExperiment(const std::string& path) {
         throw std::runtime_error("experiment file " + path + ", method '" + method.name + "': " + e.what());
       }
     }
-    const auto a = probe.algorithm;
-    method.uses_demonstrations = a == rcbc::rl::Algorithm::Rcbc || a == rcbc::rl::Algorithm::Constrain2 ||
-                                 a == rcbc::rl::Algorithm::PpoGail;
+    method.uses_demonstrations = rcbc::rl::needsDemonstrations(probe.algorithm);
     x.methods.push_back(method);
   }
   for (const auto& m : x.methods) {
@@ -384,7 +383,7 @@ class ExperimentRunner {
       rcbc::rl::Trainer& trainer, const rcbc::rl::TrainerConfig& config, rcbc::envs::Env& env,
       std::uint64_t eval_seed, const rcbc::rl::EvaluationResult& final_eval) {
     std::vector<std::pair<double, rcbc::rl::EvaluationResult>> out;
-    if (x_.eval_alphas.empty() || config.algorithm != rcbc::rl::Algorithm::Rcbc) return out;
+    if (x_.eval_alphas.empty() || config.algorithm != "rcbc") return out;
     // The final evaluation's seed at every alpha (the frontier compares policies, not resets),
     // so the evaluation at the trained alpha is the final one.
     const double trained_alpha = trainer.alpha();

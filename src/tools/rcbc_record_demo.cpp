@@ -219,7 +219,7 @@ int main(int argc, char** argv) {
     }
     rcbc::rl::Trainer trainer(*env, config);
     const double threshold = spec.alpha * spec.r_max;
-    std::cout << "demonstrator: " << rcbc::rl::toString(config.algorithm) << " on " << env->name()
+    std::cout << "demonstrator: " << config.algorithm << " on " << env->name()
               << ", seed " << spec.seed << "; constraint: return >= " << spec.alpha << " * " << spec.r_max
               << " = " << threshold << " and mean " << spec.metric << " < " << spec.max_distance << std::endl;
 

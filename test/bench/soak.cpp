@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
       demos.add(obs, Eigen::Vector3d(0.0, 0.6, 0.0), 0.0, i % 100 == 99);
     }
     rcbc::rl::TrainerConfig tc;
-    tc.algorithm = rcbc::rl::Algorithm::Rcbc;
+    tc.algorithm = "rcbc";
     tc.seed = 7;
     tc.ppo.steps_per_iteration = 2048;
     tc.ppo.epochs = 2;

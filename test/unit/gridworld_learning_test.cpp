@@ -19,7 +19,6 @@
 using rcbc::envs::GridCell;
 using rcbc::envs::GridWorld;
 using rcbc::envs::GridWorldLayout;
-using rcbc::rl::Algorithm;
 using rcbc::rl::Trainer;
 using rcbc::rl::TrainerConfig;
 
@@ -32,7 +31,7 @@ constexpr GridCell kLowerDoor{4, 5};
 constexpr int kIterations = 150;
 
 // config/experiments/gridworld.yaml, "common" (keep the two in step).
-TrainerConfig gridConfig(Algorithm algorithm, double alpha, std::uint64_t seed) {
+TrainerConfig gridConfig(const std::string& algorithm, double alpha, std::uint64_t seed) {
   TrainerConfig cfg;
   cfg.algorithm = algorithm;
   cfg.seed = seed + RCBC_SEED_OFFSET;
@@ -67,7 +66,7 @@ std::string describe(const Outcome& o) {
   return s;
 }
 
-Outcome train(Algorithm algorithm, double alpha, std::uint64_t seed) {
+Outcome train(const std::string& algorithm, double alpha, std::uint64_t seed) {
   GridWorld env(GridWorldLayout::fromFile(kLayout));
   GridWorld demo_env(GridWorldLayout::fromFile(kLayout));
   const auto demos = rcbc::envs::demonstrateMoves(demo_env, rcbc::envs::readMovesFile(kDemo));
@@ -109,14 +108,14 @@ TEST(GridWorldLearningTest, LayoutHasTheDoorsTheTestsLookFor) {
 
 TEST(GridWorldLearningTest, PpoPassesTheUpperDoorToTheLargeGoal) {
   // Seen: upper door, +100 in 18 steps on seeds 1-5.
-  const Outcome o = train(Algorithm::Ppo, 0.8, 1);
+  const Outcome o = train("ppo", 0.8, 1);
   EXPECT_EQ(o.door, "upper") << describe(o);
   EXPECT_EQ(o.reward, 100.0) << describe(o);
 }
 
 TEST(GridWorldLearningTest, RcbcAlpha04FollowsTheDemonstrationToTheSmallGoal) {
   // Seen: the demonstration's 19 steps exactly, +50, on seeds 1-5.
-  const Outcome o = train(Algorithm::Rcbc, 0.4, 1);
+  const Outcome o = train("rcbc", 0.4, 1);
   EXPECT_EQ(o.door, "lower") << describe(o);
   EXPECT_EQ(o.reward, 50.0) << describe(o);
 }
@@ -124,7 +123,7 @@ TEST(GridWorldLearningTest, RcbcAlpha04FollowsTheDemonstrationToTheSmallGoal) {
 TEST(GridWorldLearningTest, RcbcAlpha08PassesTheLowerDoorThenReachesTheLargeGoal) {
   // Seen: lower door, leaves the demonstration after 11 steps at (5,4), +100 in 20 steps, on
   // seeds 1-4; seed 5 took the upper door (+100).
-  const Outcome o = train(Algorithm::Rcbc, 0.8, 1);
+  const Outcome o = train("rcbc", 0.8, 1);
   EXPECT_EQ(o.door, "lower") << describe(o);
   EXPECT_EQ(o.reward, 100.0) << describe(o);
 }

@@ -10,7 +10,6 @@
 #include "rl_test_envs.h"
 #include "seed_offset.h"
 
-using rcbc::rl::Algorithm;
 using rcbc::rl::MultiplierKind;
 using rcbc::rl::Trainer;
 using rcbc::rl::TrainerConfig;
@@ -20,7 +19,7 @@ namespace {
 
 TrainerConfig rcbcConfig(double alpha, MultiplierKind kind, std::uint64_t seed) {
   TrainerConfig cfg;
-  cfg.algorithm = Algorithm::Rcbc;
+  cfg.algorithm = "rcbc";
   cfg.seed = seed + RCBC_SEED_OFFSET;
   cfg.ppo.steps_per_iteration = 256;
   cfg.ppo.epochs = 4;

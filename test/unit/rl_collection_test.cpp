@@ -12,7 +12,6 @@
 #include "rl_test_envs.h"
 #include "seed_offset.h"
 
-using rcbc::rl::Algorithm;
 using rcbc::rl::Trainer;
 using rcbc::rl::TrainerConfig;
 using rcbc::test::TargetReachEnv;
@@ -42,7 +41,7 @@ class CountingReachEnv : public TargetReachEnv {
 // RCBC with reward and observation normalisation: every per-env state the collectors keep.
 TrainerConfig rcbcConfig(std::uint64_t seed, int steps) {
   TrainerConfig cfg;
-  cfg.algorithm = Algorithm::Rcbc;
+  cfg.algorithm = "rcbc";
   cfg.seed = seed;
   cfg.ppo.steps_per_iteration = steps;
   cfg.ppo.minibatch_size = 32;
@@ -205,14 +204,14 @@ TEST(DeterministicEstimate, BaselinesAndStateMultipliersKeepTheirOwnEstimate) {
   CountingReachEnv env;
   TrainerConfig cfg = rcbcConfig(2, 256);
   cfg.rcbc.estimate = rcbc::rl::ConstraintEstimate::DeterministicReturn;
-  cfg.algorithm = Algorithm::Ppo;  // the reported constraint comes from the training episodes
+  cfg.algorithm = "ppo";  // the reported constraint comes from the training episodes
   Trainer ppo(env, cfg);
   const auto s = ppo.iterate();
   EXPECT_EQ(s.estimate_steps, 0);
   EXPECT_EQ(s.env_steps, 256);
   EXPECT_DOUBLE_EQ(s.constraint, s.mean_episode_return - s.threshold);
 
-  cfg.algorithm = Algorithm::Rcbc;
+  cfg.algorithm = "rcbc";
   cfg.rcbc.multiplier = rcbc::rl::MultiplierKind::Network;
   EXPECT_THROW(Trainer(env, cfg, &demos), std::invalid_argument);
   cfg.rcbc.multiplier = rcbc::rl::MultiplierKind::Global;

@@ -9,7 +9,6 @@
 #include "rl_test_envs.h"
 #include "seed_offset.h"
 
-using rcbc::rl::Algorithm;
 using rcbc::rl::Trainer;
 using rcbc::rl::TrainerConfig;
 using rcbc::test::CorridorEnv;
@@ -17,7 +16,7 @@ using rcbc::test::TargetReachEnv;
 
 namespace {
 
-TrainerConfig corridorConfig(Algorithm algorithm, std::uint64_t seed) {
+TrainerConfig corridorConfig(const std::string& algorithm, std::uint64_t seed) {
   TrainerConfig cfg;
   cfg.algorithm = algorithm;
   cfg.seed = seed + RCBC_SEED_OFFSET;
@@ -36,15 +35,15 @@ TEST(TrainerTest, SameSeedGivesBitIdenticalRuns) {
   const auto demos = rcbc::test::corridorLeftDemonstrations();
   const auto reach = rcbc::test::targetReachDemonstrations();
   struct Case {
-    Algorithm algorithm;
+    const std::string& algorithm;
     rcbc::rl::MultiplierKind kind;
     bool corridor;
   };
-  for (const Case c : {Case{Algorithm::Ppo, rcbc::rl::MultiplierKind::Global, false},
-                       Case{Algorithm::PpoGail, rcbc::rl::MultiplierKind::Global, false},
-                       Case{Algorithm::Rcbc, rcbc::rl::MultiplierKind::Tabular, true},
-                       Case{Algorithm::Rcbc, rcbc::rl::MultiplierKind::Network, false},
-                       Case{Algorithm::Constrain2, rcbc::rl::MultiplierKind::Global, true}}) {
+  for (const Case c : {Case{"ppo", rcbc::rl::MultiplierKind::Global, false},
+                       Case{"ppo_gail", rcbc::rl::MultiplierKind::Global, false},
+                       Case{"rcbc", rcbc::rl::MultiplierKind::Tabular, true},
+                       Case{"rcbc", rcbc::rl::MultiplierKind::Network, false},
+                       Case{"constrain2", rcbc::rl::MultiplierKind::Global, true}}) {
     auto run = [&](std::uint64_t seed) {
       CorridorEnv corridor;
       TargetReachEnv target;
@@ -60,9 +59,9 @@ TEST(TrainerTest, SameSeedGivesBitIdenticalRuns) {
     const auto a = run(5), b = run(5), other = run(6);
     ASSERT_EQ(a.first.size(), b.first.size());
     EXPECT_EQ(std::memcmp(a.first.data(), b.first.data(), a.first.size() * sizeof(float)), 0)
-        << rcbc::rl::toString(c.algorithm);
+        << c.algorithm;
     EXPECT_EQ(a.second, b.second);
-    EXPECT_NE(a.first, other.first) << "the seed has no effect for " << rcbc::rl::toString(c.algorithm);
+    EXPECT_NE(a.first, other.first) << "the seed has no effect for " << c.algorithm;
   }
 }
 
@@ -105,7 +104,7 @@ TEST(TrainerTest, RewardNormalisationScalesTheCriticNotTheReportedReturn) {
   EXPECT_DOUBLE_EQ(a.mean_episode_return, b.mean_episode_return);
   EXPECT_LT(b.value_loss, a.value_loss / 10.0);
   TrainerConfig bad = cfg;
-  bad.algorithm = Algorithm::Rcbc;
+  bad.algorithm = "rcbc";
   bad.rcbc.estimate = rcbc::rl::ConstraintEstimate::CriticQ;
   const auto demos = rcbc::test::targetReachDemonstrations();
   EXPECT_THROW(Trainer(env_a, bad, &demos), std::invalid_argument);
@@ -113,12 +112,12 @@ TEST(TrainerTest, RewardNormalisationScalesTheCriticNotTheReportedReturn) {
 
 TEST(TrainerTest, RewardShapingChangesBehaviourNotReportedReturn) {
   CorridorEnv env;
-  TrainerConfig plain = corridorConfig(Algorithm::Ppo, 2);
+  TrainerConfig plain = corridorConfig("ppo", 2);
   Trainer ppo(env, plain);
   for (int i = 0; i < 15; ++i) ppo.iterate();
   EXPECT_EQ(greedyPath(ppo, env).back(), 4);  // plain PPO takes the larger reward on the right
 
-  TrainerConfig shaped = corridorConfig(Algorithm::PpoRs, 2);
+  TrainerConfig shaped = corridorConfig("ppo_rs", 2);
   shaped.reward_shaping = [](const rcbc::envs::Step& s) { return s.discrete_state == 0 ? 1.0 : 0.0; };
   CorridorEnv env2;
   Trainer rs(env2, shaped);
@@ -127,7 +126,7 @@ TEST(TrainerTest, RewardShapingChangesBehaviourNotReportedReturn) {
   EXPECT_EQ(greedyPath(rs, env2).back(), 0);  // the bonus makes the left end better
   EXPECT_LE(s.mean_episode_return, 1.0);      // env reward only (shaped returns would reach 1.5)
   EXPECT_GT(s.mean_episode_return, 0.3);
-  TrainerConfig missing = corridorConfig(Algorithm::PpoRs, 2);
+  TrainerConfig missing = corridorConfig("ppo_rs", 2);
   EXPECT_THROW(Trainer(env2, missing), std::invalid_argument);
 }
 
@@ -137,7 +136,7 @@ TEST(TrainerTest, GailDiscriminatorSeparatesPolicyFromDemonstrations) {
   TargetReachEnv env;
   const auto demos = rcbc::test::targetReachDemonstrations();
   TrainerConfig cfg;
-  cfg.algorithm = Algorithm::PpoGail;
+  cfg.algorithm = "ppo_gail";
   cfg.seed = 2 + RCBC_SEED_OFFSET;
   cfg.ppo.steps_per_iteration = 1024;
   Trainer t(env, cfg, &demos);
@@ -155,7 +154,7 @@ TEST(TrainerTest, GailDiscriminatorSeparatesPolicyFromDemonstrations) {
 TEST(TrainerTest, Constrain2MultiplierRisesAndPolicyClones) {
   CorridorEnv env;
   const auto demos = rcbc::test::corridorLeftDemonstrations();
-  TrainerConfig cfg = corridorConfig(Algorithm::Constrain2, 3);
+  TrainerConfig cfg = corridorConfig("constrain2", 3);
   cfg.constrain2.multiplier.initial = 0.5;
   cfg.constrain2.multiplier.learning_rate = 1.0;
   Trainer t(env, cfg, &demos);
@@ -169,7 +168,7 @@ TEST(TrainerTest, Constrain2MultiplierRisesAndPolicyClones) {
 TEST(TrainerTest, CheckpointRestoresLearnerState) {
   CorridorEnv env;
   const auto demos = rcbc::test::corridorLeftDemonstrations();
-  TrainerConfig cfg = corridorConfig(Algorithm::Rcbc, 8);
+  TrainerConfig cfg = corridorConfig("rcbc", 8);
   cfg.rcbc.multiplier = rcbc::rl::MultiplierKind::Tabular;
   Trainer a(env, cfg, &demos);
   a.iterate();
@@ -204,7 +203,7 @@ TEST(TrainerTest, CheckpointRestoresLearnerState) {
 
 TEST(TrainerTest, EvaluationReportsPathsAndMetrics) {
   CorridorEnv env;
-  TrainerConfig cfg = corridorConfig(Algorithm::Ppo, 1);
+  TrainerConfig cfg = corridorConfig("ppo", 1);
   Trainer t(env, cfg);
   const auto r = t.evaluate(env, 2, 3, 5);
   ASSERT_EQ(r.paths.size(), 2u);

@@ -102,7 +102,7 @@ TEST(TorcsEnvKilled, TrainingSurvivesKillNineOfTorcs) {
   const Eigen::MatrixXd demo_act = demos.actions();
 
   rcbc::rl::TrainerConfig tc;
-  tc.algorithm = rcbc::rl::Algorithm::Rcbc;
+  tc.algorithm = "rcbc";
   tc.seed = 3;
   tc.ppo.steps_per_iteration = 512;
   tc.ppo.epochs = 2;

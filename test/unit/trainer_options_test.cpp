@@ -28,7 +28,7 @@ TEST(TrainerOptions, SetsNestedFieldsOfEveryKind) {
   EXPECT_EQ(d.rcbc.estimate, rcbc::rl::ConstraintEstimate::DeterministicReturn);
   EXPECT_EQ(d.rcbc.estimate_episodes, 2);
   EXPECT_EQ(d.rcbc.estimate_every, 4);
-  EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Rcbc);
+  EXPECT_EQ(c.algorithm, "rcbc");
   EXPECT_DOUBLE_EQ(c.ppo.learning_rate, 1e-3);
   EXPECT_EQ(c.ppo.epochs, 4);
   EXPECT_EQ(c.policy.hidden_sizes, (std::vector<int>{32, 16}));
@@ -69,5 +69,5 @@ TEST(TrainerOptions, RefusesMistakesNamingTheKeyAndChangesNothing) {
   expectRefused("rcbc.estimate", "deterministic", "deterministic_return");
   expectRefused("rcbc.estimate_episodes", "0", "outside");
   EXPECT_DOUBLE_EQ(c.ppo.learning_rate, before);
-  EXPECT_EQ(c.algorithm, rcbc::rl::Algorithm::Ppo);
+  EXPECT_EQ(c.algorithm, "ppo");
 }

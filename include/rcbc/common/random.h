@@ -16,4 +16,7 @@ inline std::uint64_t deriveSeed(std::uint64_t seed, std::uint64_t stream) {
   return z ^ (z >> 31);
 }
 
+// Uniform index in [0, n) from the engine (portable, unlike std::uniform_int_distribution).
+inline int uniformIndex(Rng& rng, int n) { return static_cast<int>(rng() % static_cast<std::uint64_t>(n)); }
+
 }  // namespace rcbc

@@ -22,6 +22,12 @@ struct Space {
   static Space discrete(int n) { return Space{Kind::Discrete, n, {}, {}}; }
   // Dimension of the vector passed to step(): 1 for Discrete (the action index as a double).
   int vectorSize() const { return kind == Kind::Discrete ? 1 : size; }
+  // Same kind, size and (Box) bounds.
+  bool sameAs(const Space& other) const {
+    if (kind != other.kind || size != other.size) return false;
+    return kind == Kind::Discrete || (low.size() == other.low.size() && (low.array() == other.low.array()).all() &&
+                                      (high.array() == other.high.array()).all());
+  }
 };
 
 struct Step {

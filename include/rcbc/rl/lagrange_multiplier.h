@@ -58,6 +58,8 @@ class LagrangeMultiplier {
 
   void save(nn::Checkpoint& checkpoint, const std::string& prefix) const;
   void load(const nn::Checkpoint& checkpoint, const std::string& prefix);  // sizes must match
+  // load() when the checkpoint holds a table of this size (another layout keeps this one); returns whether.
+  bool loadIfSameSize(const nn::Checkpoint& checkpoint, const std::string& prefix);
 
  private:
   LagrangeConfig config_;

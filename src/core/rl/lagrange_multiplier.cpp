@@ -96,4 +96,10 @@ void LagrangeMultiplier::load(const nn::Checkpoint& checkpoint, const std::strin
   read("previous_error", previous_error_);
 }
 
+bool LagrangeMultiplier::loadIfSameSize(const nn::Checkpoint& checkpoint, const std::string& prefix) {
+  if (!checkpoint.hasTensor(prefix + "lambda") || checkpoint.tensor(prefix + "lambda").rows != numStates()) return false;
+  load(checkpoint, prefix);
+  return true;
+}
+
 }  // namespace rcbc::rl

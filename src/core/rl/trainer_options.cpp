@@ -1,5 +1,7 @@
 #include "rcbc/rl/trainer_options.h"
 
+#include "rcbc/rl/algorithm.h"
+
 #include <cmath>
 #include <functional>
 #include <map>
@@ -127,7 +129,10 @@ const std::map<std::string, Setter>& setters() {
     constexpr double kBig = 1e12;
     constexpr long long kMaxInt = 1LL << 30;
     std::map<std::string, Setter> m;
-    m["algorithm"] = enumField(RCBC_FIELD(Algorithm, algorithm), algorithmFromString);
+    m["algorithm"] = [](TrainerConfig& c, const std::string& v) {
+      AlgorithmRegistry::instance().find(v);  // "unknown algorithm 'x' (choose ...)"
+      c.algorithm = v;
+    };
     m["seed"] = [](TrainerConfig& c, const std::string& v) {
       const long long s = parseInt("", v);
       if (s < 0) throw std::invalid_argument("'" + v + "' must be >= 0");

@@ -1,0 +1,27 @@
+#pragma once
+// Deterministic evaluation of a policy: the mode action, seeded env resets.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rcbc/envs/env.h"
+#include "rcbc/rl/actor_critic.h"
+
+namespace rcbc::rl {
+
+struct EvaluationResult {
+  std::vector<double> returns;  // env reward, undiscounted
+  std::vector<int> lengths;
+  std::vector<std::string> metric_names;
+  std::vector<std::vector<double>> metric_means;  // [episode][metric], mean over steps
+  std::vector<std::vector<int>> paths;  // [episode] discrete_state after reset, then after each step
+  int divergences = 0;
+  double meanReturn() const;
+};
+
+// Runs `episodes` episodes with the deterministic (mode) action; env resets are seeded by seed.
+// max_steps > 0 truncates longer episodes.
+EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episodes, std::uint64_t seed,
+                                int max_steps = 0);
+
+}  // namespace rcbc::rl
