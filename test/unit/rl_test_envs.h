@@ -96,6 +96,47 @@ class CorridorEnv : public envs::Env {
   int t_ = 0;
 };
 
+// Five cells in a row, start in the middle; actions 0 left, 1 right (the walls hold); reward 1 in
+// the right-most cell; always 10 steps (truncated). Observation: one-hot cell, as CorridorEnv's.
+// Episodes of a fixed length end exactly at an iteration boundary (the resume tests need that).
+class LineWalkEnv : public envs::Env {
+ public:
+  static constexpr int kCells = 5;
+  envs::Space observationSpace() const override {
+    return envs::Space::box(Eigen::VectorXd::Zero(kCells), Eigen::VectorXd::Ones(kCells));
+  }
+  envs::Space actionSpace() const override { return envs::Space::discrete(2); }
+  std::vector<std::string> metricNames() const override { return {"cell"}; }
+  int numDiscreteStates() const override { return kCells; }
+  void reset(Rng&, envs::Step& step) override {
+    cell_ = 2;
+    t_ = 0;
+    fill(step, 0.0);
+  }
+  void step(const Eigen::VectorXd& action, envs::Step& step) override {
+    if (action.size() != 1 || !(action[0] == 0.0 || action[0] == 1.0)) {
+      throw std::invalid_argument("LineWalkEnv: action must be 0 or 1");
+    }
+    cell_ = std::clamp(cell_ + (action[0] == 1.0 ? 1 : -1), 0, kCells - 1);
+    ++t_;
+    fill(step, cell_ == kCells - 1 ? 1.0 : 0.0);
+    step.truncated = t_ >= 10;
+  }
+  std::string name() const override { return "line_walk"; }
+
+ private:
+  void fill(envs::Step& step, double reward) const {
+    step.observation = Eigen::VectorXd::Zero(kCells);
+    step.observation[cell_] = 1.0;
+    step.reward = reward;
+    step.terminated = step.truncated = step.diverged = false;
+    step.discrete_state = cell_;
+    step.metrics.assign(1, cell_);
+  }
+  int cell_ = 2;
+  int t_ = 0;
+};
+
 // Four TargetReach episodes from x0 in {-0.9, -0.4, 0.1, 0.9} that move towards the target at
 // full speed then hold (what a good TargetReach policy does).
 inline data::DemonstrationDataset targetReachDemonstrations() {

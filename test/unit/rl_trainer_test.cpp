@@ -35,7 +35,7 @@ TEST(TrainerTest, SameSeedGivesBitIdenticalRuns) {
   const auto demos = rcbc::test::corridorLeftDemonstrations();
   const auto reach = rcbc::test::targetReachDemonstrations();
   struct Case {
-    const std::string& algorithm;
+    std::string algorithm;
     rcbc::rl::MultiplierKind kind;
     bool corridor;
   };
