@@ -1,8 +1,7 @@
 # Grid-World reproduction of the paper's section 4.1 (Figure 2).
 #   rosrun rcbc rcbc_experiment config/experiments/gridworld.yaml   (or scripts/demo)
 #   scripts/plot_results results/gridworld --check
-# Why these settings: config/gridworld/two_doors.txt (layout, discount, thresholds) and
-# /work/notes/gridworld_results.md (what was tried).
+# Why these settings: config/gridworld/two_doors.txt (layout, discount, thresholds).
 #
 # Layout: keys of rcbc_experiment
 #   name, env {name, <env options>}, demonstrations {bag, topic, variants [{name, negate}]},

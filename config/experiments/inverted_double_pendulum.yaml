@@ -39,7 +39,7 @@ common:
   # lambda stays at 13-18 and the BC pull towards x = +0.3 stays weak (noisy: distance 0.194 at 160
   # iterations without the trim, 0.056 with it; clean 0.046 -> 0.039). Estimating the constraint
   # from deterministic rollouts instead (rcbc.estimate deterministic_return) was tried and did not
-  # help (noisy 0.265): see /work/notes/pendulum_results.md.
+  # help (noisy 0.265).
   rcbc: {r_max: 9350, alpha: 0.88, bc_minibatch_size: 64, bc_trim: 3,
          lagrange: {update: pid, initial: 0, kp: 20, ki: 0.05, kd: 0}}
   constrain2: {epsilon: 1.0e-10, bc_minibatch_size: 64}

@@ -1,5 +1,5 @@
 <!-- InvertedDoublePendulum (gymnasium InvertedDoublePendulum-v4 parameters, see
-     /work/shared/REFERENCE.md). Cart on a slider (x, limited to +-1 m, limit margin 0.01)
+     docs/design.md). Cart on a slider (x, limited to +-1 m, limit margin 0.01)
      carrying two 0.6 m capsule poles (radius 0.045) on unlimited hinges about +y; damping
      0.05 on every joint. Masses and inertias follow from the geoms at density 1000 kg/m^3.
      Gravity has a 1e-5 m/s^2 x component, as in gymnasium's model, so an exactly upright

@@ -1,4 +1,4 @@
-<!-- InvertedPendulum (gymnasium InvertedPendulum-v4 parameters, see /work/shared/REFERENCE.md).
+<!-- InvertedPendulum (gymnasium InvertedPendulum-v4 parameters, see docs/design.md).
      Cart on a slider (x, limited to +-1 m) carrying a hinged pole (angle about +y, limited to
      +-90 deg). Joint damping 1 on both joints; masses and inertias follow from the geoms at
      MuJoCo's default density 1000 kg/m^3. The pole axis leans 1 mm in +x at its top, as in

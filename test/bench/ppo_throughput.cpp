@@ -1,5 +1,5 @@
 // End-to-end PPO throughput (collection + updates, one thread) on InvertedPendulum-v4 with the
-// REFERENCE.md defaults (2048 steps, minibatch 64, 10 epochs, 64-64 tanh). Usage:
+// SB3/CleanRL PPO defaults (2048 steps, minibatch 64, 10 epochs, 64-64 tanh). Usage:
 //   ppo_throughput [iterations=10] [seed=1] [single|double]
 #include <cstdio>
 #include <cstdlib>

@@ -3,7 +3,7 @@
 // trainer settings of config/experiments/gridworld.yaml. Each test trains one seed and checks
 // the greedy path: which door it passes first and which goal it ends at.
 // Budget: the experiment's 150 iterations x 512 steps (about 1.2 s of CPU per test). The
-// configuration is the experiment's, so its 5-seed runs (/work/notes/gridworld_results.md) are
+// configuration is the experiment's, so its 5-seed runs (scripts/plot_results results/gridworld) are
 // the calibration: the outcome each test asserts is the one seen on the seeds noted per test
 // (build with -DRCBC_SEED_OFFSET=k to re-run on other seeds).
 #include <gtest/gtest.h>

@@ -27,8 +27,9 @@ class BehaviourCloning : public rcbc::rl::Algorithm {
 
 void registerBehaviourCloning() {
   static const bool once = [] {
-    rcbc::rl::AlgorithmRegistry::instance().add(
-        {"bc", true, [](const rcbc::rl::AlgorithmContext& c) { return std::make_unique<BehaviourCloning>(c); }});
+    rcbc::rl::AlgorithmRegistry::instance().add({"bc", true, [](const rcbc::rl::AlgorithmContext& c) {
+                                                   return std::make_unique<BehaviourCloning>(c);
+                                                 }});
     return true;
   }();
   (void)once;
@@ -65,12 +66,15 @@ TEST(AlgorithmRegistry, UnknownAndDuplicateNamesAreRefused) {
     rcbc::rl::AlgorithmRegistry::instance().find("ppo2");
     FAIL() << "ppo2 was found";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown algorithm 'ppo2' (choose ppo, ppo_rs, ppo_gail, rcbc, constrain2"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "unknown algorithm 'ppo2' (choose ppo, ppo_rs, ppo_gail, rcbc, constrain2"),
               std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(rcbc::rl::AlgorithmRegistry::instance().add(
-                   {"rcbc", false, [](const rcbc::rl::AlgorithmContext& c) { return std::make_unique<BehaviourCloning>(c); }}),
+  EXPECT_THROW(rcbc::rl::AlgorithmRegistry::instance().add({"rcbc", false,
+                                                            [](const rcbc::rl::AlgorithmContext& c) {
+                                                              return std::make_unique<BehaviourCloning>(c);
+                                                            }}),
                std::invalid_argument);
   EXPECT_FALSE(rcbc::rl::needsDemonstrations("ppo"));
   EXPECT_TRUE(rcbc::rl::needsDemonstrations("rcbc"));

@@ -88,7 +88,8 @@ TrainingRun train(const Case& c, int iterations, const std::string& from, const 
   run.parameters = trainer.policy().parameters();
   run.multiplier = trainer.multiplier().values();
   run.lambda_per_alpha = trainer.lambdaPerAlpha();
-  const Eigen::VectorXd start = c.discrete ? rcbc::test::CorridorEnv::oneHot(2) : Eigen::VectorXd::Constant(1, 0.0);
+  const Eigen::VectorXd start =
+      c.discrete ? rcbc::test::CorridorEnv::oneHot(2) : Eigen::VectorXd::Constant(1, 0.0);
   run.lambda_at_start = trainer.lambdaAt(start, c.discrete ? 2 : -1);
   return run;
 }
@@ -116,15 +117,13 @@ std::vector<Case> cases() {
       {"ppo_gail_discrete", true, alg("ppo_gail")},
       {"constrain2", false, alg("constrain2")},
       {"rcbc_global", false, rcbc([](TrainerConfig&) {})},
-      {"rcbc_global_pid", false,
-       rcbc([](TrainerConfig& c) {
+      {"rcbc_global_pid", false, rcbc([](TrainerConfig& c) {
          c.rcbc.lagrange.update = rcbc::rl::MultiplierUpdate::Pid;
          c.rcbc.lagrange.kp = 0.2;
          c.rcbc.lagrange.kd = 0.1;
        })},
       {"rcbc_network", false, rcbc([](TrainerConfig& c) { c.rcbc.multiplier = MultiplierKind::Network; })},
-      {"rcbc_tabular", true,
-       rcbc([](TrainerConfig& c) {
+      {"rcbc_tabular", true, rcbc([](TrainerConfig& c) {
          c.rcbc.multiplier = MultiplierKind::Tabular;
          c.rcbc.bc_label_smoothing = 0.1;
        })},
@@ -133,19 +132,16 @@ std::vector<Case> cases() {
        rcbc([](TrainerConfig& c) { c.rcbc.estimate = rcbc::rl::ConstraintEstimate::CriticQ; })},
       {"rcbc_deterministic_return", false,
        rcbc([](TrainerConfig& c) { c.rcbc.estimate = rcbc::rl::ConstraintEstimate::DeterministicReturn; })},
-      {"rcbc_bc_trim_min_std", false,
-       rcbc([](TrainerConfig& c) {
+      {"rcbc_bc_trim_min_std", false, rcbc([](TrainerConfig& c) {
          c.rcbc.bc_trim = 2.0;
          c.rcbc.bc_min_std = 0.2;
        })},
       {"rcbc_alpha_conditioned", false, rcbc(conditioned)},
-      {"rcbc_alpha_uniform", false,
-       rcbc([conditioned](TrainerConfig& c) {
+      {"rcbc_alpha_uniform", false, rcbc([conditioned](TrainerConfig& c) {
          conditioned(c);
          c.rcbc.alpha_uniform = true;
        })},
-      {"rcbc_alpha_conditioned_tabular", true,
-       rcbc([conditioned](TrainerConfig& c) {
+      {"rcbc_alpha_conditioned_tabular", true, rcbc([conditioned](TrainerConfig& c) {
          conditioned(c);
          c.rcbc.multiplier = MultiplierKind::Tabular;
        })},
@@ -162,9 +158,12 @@ std::vector<Case> cases() {
 void expectSameRuns(const Case& c, const TrainingRun& whole, const TrainingRun& resumed) {
   ASSERT_EQ(whole.rows.size(), static_cast<std::size_t>(kBefore + kAfter)) << c.name;
   ASSERT_EQ(resumed.rows.size(), static_cast<std::size_t>(kAfter)) << c.name;
-  for (int i = 0; i < kAfter; ++i) EXPECT_EQ(resumed.rows[i], whole.rows[kBefore + i]) << c.name << " iteration " << kBefore + i + 1;
+  for (int i = 0; i < kAfter; ++i)
+    EXPECT_EQ(resumed.rows[i], whole.rows[kBefore + i]) << c.name << " iteration " << kBefore + i + 1;
   ASSERT_EQ(resumed.parameters.size(), whole.parameters.size());
-  EXPECT_EQ(std::memcmp(resumed.parameters.data(), whole.parameters.data(), whole.parameters.size() * sizeof(float)), 0)
+  EXPECT_EQ(std::memcmp(resumed.parameters.data(), whole.parameters.data(),
+                        whole.parameters.size() * sizeof(float)),
+            0)
       << c.name;
   EXPECT_EQ(resumed.multiplier, whole.multiplier) << c.name;
   EXPECT_EQ(resumed.lambda_per_alpha, whole.lambda_per_alpha) << c.name;

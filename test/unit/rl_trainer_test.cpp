@@ -58,8 +58,7 @@ TEST(TrainerTest, SameSeedGivesBitIdenticalRuns) {
     };
     const auto a = run(5), b = run(5), other = run(6);
     ASSERT_EQ(a.first.size(), b.first.size());
-    EXPECT_EQ(std::memcmp(a.first.data(), b.first.data(), a.first.size() * sizeof(float)), 0)
-        << c.algorithm;
+    EXPECT_EQ(std::memcmp(a.first.data(), b.first.data(), a.first.size() * sizeof(float)), 0) << c.algorithm;
     EXPECT_EQ(a.second, b.second);
     EXPECT_NE(a.first, other.first) << "the seed has no effect for " << c.algorithm;
   }

@@ -25,8 +25,9 @@ struct Space {
   // Same kind, size and (Box) bounds.
   bool sameAs(const Space& other) const {
     if (kind != other.kind || size != other.size) return false;
-    return kind == Kind::Discrete || (low.size() == other.low.size() && (low.array() == other.low.array()).all() &&
-                                      (high.array() == other.high.array()).all());
+    return kind == Kind::Discrete ||
+           (low.size() == other.low.size() && (low.array() == other.low.array()).all() &&
+            (high.array() == other.high.array()).all());
   }
 };
 

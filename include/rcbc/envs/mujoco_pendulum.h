@@ -1,8 +1,8 @@
 #pragma once
 // The paper's section 4.2 environments: gymnasium's InvertedPendulum-v4 and
 // InvertedDoublePendulum-v4 on MuJoCo 2.2, with the same model parameters, frame skip,
-// observation, reward, termination, reset noise and stepping order (see
-// /work/shared/REFERENCE.md and config/mujoco/*.xml). The reward never mentions the cart
+// observation, reward, termination, reset noise and stepping order (the table in
+// docs/design.md, "MuJoCo pendulums", and config/mujoco/*.xml). The reward never mentions the cart
 // target; the target only enters the metrics "cart_x" and "distance_to_target".
 //
 // Divergence: MuJoCo 2.2 silently resets mjData when qpos/qvel/qacc blow up (warnings

@@ -157,6 +157,12 @@ class ActorCritic {
   ActorCritic<Other> cast() const;
 
  private:
+  // The terms of lossAndGradient(), each adding its loss to `total` and its gradient to `grad`.
+  void addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad, LossReport& report,
+                      double& total) const;
+  void addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad, LossReport& report,
+                    double& total) const;
+  void addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, LossReport& report, double& total) const;
   template <typename>
   friend class ActorCritic;
   envs::Space observation_space_;

@@ -52,7 +52,9 @@ class Algorithm : public UpdateTerms {
   virtual void beforeUpdate(const Rollout& rollout, IterationStats& stats);
 
   // RCBC's lambda(s) at a raw observation (0 for methods without one).
-  virtual double lambdaAt(const Eigen::VectorXd& /*observation*/, int /*discrete_state*/) const { return 0.0; }
+  virtual double lambdaAt(const Eigen::VectorXd& /*observation*/, int /*discrete_state*/) const {
+    return 0.0;
+  }
   virtual std::vector<double> lambdaPerAlpha() const { return {}; }
   // Trains one alpha-conditioned policy over rcbc.alpha_samples (the trainer refuses the list otherwise).
   virtual bool trainsAlphaConditioned() const { return false; }

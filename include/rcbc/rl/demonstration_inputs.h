@@ -29,7 +29,8 @@ class DemonstrationInputs {
   double meanNll(const Policy& policy) const;
   // `size` pairs drawn uniformly with rng into batch (inputs, actions, weights); weigh(k, j) gives
   // sample k (pair j) its weight and may change its input or action or draw more from rng.
-  void sample(int size, Rng& rng, BcBatch<float>& batch, const std::function<float(int k, int j)>& weigh) const;
+  void sample(int size, Rng& rng, BcBatch<float>& batch,
+              const std::function<float(int k, int j)>& weigh) const;
 
  private:
   const data::DemonstrationDataset* demonstrations_ = nullptr;

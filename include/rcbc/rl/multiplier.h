@@ -34,7 +34,8 @@ class Multiplier {
   virtual void pairValues(const Rollout& rollout, Eigen::VectorXf& out) = 0;
   // Called once per iteration before demoValue() (network: evaluates the demonstrations;
   // tabular: resolves the discrete states of demonstrated observations visited so far).
-  virtual void prepareDemonstrations(const DemonstrationInputs& /*demonstrations*/, const Rollout& /*rollout*/) {}
+  virtual void prepareDemonstrations(const DemonstrationInputs& /*demonstrations*/,
+                                     const Rollout& /*rollout*/) {}
   // lambda of demonstrated pair j; alpha is the BC sample's alpha (read by the per-alpha kind only).
   virtual float demoValue(int j, double alpha) const = 0;
   // lambda(s): observation rows of a policy input (network), discrete state (tabular; < 0:
@@ -52,7 +53,7 @@ class Multiplier {
 
 // The multiplier for an RCBC configuration (std::invalid_argument: a tabular lambda on an env
 // without discrete states). seed: the run's seed (the network's initial weights).
-std::unique_ptr<Multiplier> makeMultiplier(const RcbcConfig& config, const Policy& policy, const envs::Env& env,
-                                           std::uint64_t seed);
+std::unique_ptr<Multiplier> makeMultiplier(const RcbcConfig& config, const Policy& policy,
+                                           const envs::Env& env, std::uint64_t seed);
 
 }  // namespace rcbc::rl

@@ -25,7 +25,9 @@ class UpdateTerms {
  public:
   virtual ~UpdateTerms() = default;
   // Weights of the surrogate term for the minibatch's pairs (buffer indices); empty: 1 each.
-  virtual void actorWeights(const int* /*pairs*/, int /*count*/, Eigen::RowVectorXf& weights) const { weights.resize(0); }
+  virtual void actorWeights(const int* /*pairs*/, int /*count*/, Eigen::RowVectorXf& weights) const {
+    weights.resize(0);
+  }
   // A BC minibatch to add (drawn with the update's rng), or null.
   virtual const BcBatch<float>* bcBatch(Rng& /*rng*/) { return nullptr; }
 };

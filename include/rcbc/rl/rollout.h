@@ -30,11 +30,11 @@ inline std::string observationKey(const Eigen::VectorXd& observation) {
 
 struct Rollout {
   RolloutBuffer buffer;
-  std::vector<double> pair_alpha;  // each stored step's episode alpha (0 unless alpha-conditioned)
-  Eigen::RowVectorXf q_old;        // model correction: r + gamma V_old(s') of each step
-  std::vector<FinishedEpisode> episodes;   // env 0's first, then env 1's, ... in finishing order
+  std::vector<double> pair_alpha;           // each stored step's episode alpha (0 unless alpha-conditioned)
+  Eigen::RowVectorXf q_old;                 // model correction: r + gamma V_old(s') of each step
+  std::vector<FinishedEpisode> episodes;    // env 0's first, then env 1's, ... in finishing order
   std::vector<std::pair<int, int>> slices;  // [begin, end) of each env in the buffer
-  std::vector<double> metric_sums;         // env metrics summed over the steps
+  std::vector<double> metric_sums;          // env metrics summed over the steps
   int divergences = 0;
   // Deterministic-return estimate run after the collection (RCBC); NaN when none ran.
   long long estimate_steps = 0;

@@ -64,6 +64,9 @@ class RolloutCollector {
  private:
   struct EnvSlot;
   void collectSlice(EnvSlot& slot, Policy& policy, double alpha, const CollectionHooks& hooks);
+  void startEpisode(EnvSlot& slot, const Policy* old, const CollectionHooks& hooks);
+  void collectStep(EnvSlot& slot, int t, Policy& policy, double input_alpha, const Policy* old,
+                   const CollectionHooks& hooks);
   std::vector<std::unique_ptr<EnvSlot>> slots_;
   double gamma_;
   int max_episode_steps_;

@@ -31,7 +31,7 @@ class ReturnNormalizer;
 
 class Trainer {
  public:
-  // demonstrations: required by the methods that train from them (needsDemonstrations(); 
+  // demonstrations: required by the methods that train from them (needsDemonstrations();
   // std::invalid_argument otherwise, also when its sizes do not match the env); must outlive the
   // trainer. The env must outlive it too.
   Trainer(envs::Env& env, const TrainerConfig& config,

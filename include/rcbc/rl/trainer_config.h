@@ -26,7 +26,7 @@ ConstraintNormalization constraintNormalizationFromString(
     const std::string& name);  // "none" | "threshold" | "r_max"
 std::string toString(ConstraintNormalization normalization);
 
-// Defaults: SB3/CleanRL PPO (REFERENCE.md).
+// Defaults: SB3's and CleanRL's PPO (docs/design.md, "PPO defaults").
 struct PpoConfig {
   double learning_rate = 3e-4;
   int steps_per_iteration = 2048;

@@ -160,133 +160,157 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
                                                 const LossCoefficients& c, Vec& grad) const {
   grad.setZero(numParameters());
   LossReport report;
+  double total = 0.0;  // accumulated term by term, in this order
+  if (ppo != nullptr && ppo->size() > 0) {
+    addPolicyTerms(*ppo, c, grad, report, total);
+    addValueTerm(*ppo, c, grad, report, total);
+  }
+  if (bc != nullptr && bc->size() > 0) addBcTerm(*bc, grad, report, total);
+  report.total = total;
+  return report;
+}
+
+// Clipped surrogate (weighted per pair) and entropy bonus: gradients of the actor and log-std.
+template <typename Scalar>
+void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad,
+                                         LossReport& report, double& total) const {
+  const PpoBatch<Scalar>* ppo = &batch;
   const Scalar* params = parameters_.data();
   Scalar* g_actor = grad.data();
   Eigen::Map<Vec> g_log_std(grad.data() + actor_.numParameters(), discrete() ? 0 : action_space_.size);
   const auto log_std = logStd();
-  double total = 0.0;
-
-  if (ppo != nullptr && ppo->size() > 0) {
-    const int n = ppo->size();
-    const bool weighted = ppo->actor_weights.size() == n;
-    const Mat& out = actor_.forward(params, ppo->inputs, actor_cache_);
-    Row& logp = row_a_;
-    logp.resize(n);
-    if (discrete()) {
-      nn::Categorical<Scalar>::logProb(out, ppo->actions.row(0), logp);
-    } else {
-      nn::DiagGaussian<Scalar>::logProb(out, log_std, ppo->actions, logp);
-    }
-    Row& d_logp = row_b_;
-    d_logp.resize(n);
-    const double eps = c.clip_range;
-    double policy_loss = 0.0, weighted_loss = 0.0, kl = 0.0, clipped = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const double log_ratio = static_cast<double>(logp[j]) - static_cast<double>(ppo->old_log_probs[j]);
-      const double r = std::exp(log_ratio);
-      const double a = ppo->advantages[j];
-      const double s1 = r * a;
-      const double s2 = std::min(std::max(r, 1.0 - eps), 1.0 + eps) * a;
-      const double w = weighted ? static_cast<double>(ppo->actor_weights[j]) : 1.0;
-      const double loss = -std::min(s1, s2);
-      policy_loss += loss;
-      weighted_loss += w * loss;
-      // d(-min(s1, s2))/dlogp: -r A where the unclipped term is the minimum, 0 where clipping binds.
-      d_logp[j] = static_cast<Scalar>(s1 <= s2 ? -w * r * a / n : 0.0);
-      kl += (r - 1.0) - log_ratio;
-      clipped += std::abs(r - 1.0) > eps ? 1.0 : 0.0;
-    }
-    report.policy_loss = policy_loss / n;
-    report.approx_kl = kl / n;
-    report.clip_fraction = clipped / n;
-    total += weighted_loss / n;
-
-    if (discrete()) {
-      Row& ent = row_c_;
-      ent.resize(n);
-      nn::Categorical<Scalar>::entropy(out, ent);
-      report.entropy = static_cast<double>(ent.sum()) / n;
-      total -= c.entropy_coef * report.entropy;
-      Row& d_ent = row_d_;
-      d_ent.setConstant(n, static_cast<Scalar>(-c.entropy_coef / n));
-      nn::Categorical<Scalar>::gradient(out, ppo->actions.row(0), d_logp, d_ent, d_out_);
-    } else {
-      report.entropy = static_cast<double>(nn::DiagGaussian<Scalar>::entropy(log_std));
-      total -= c.entropy_coef * report.entropy;
-      nn::DiagGaussian<Scalar>::logProbGradient(out, log_std, ppo->actions, d_logp, d_out_, g_log_std);
-      g_log_std.array() -= static_cast<Scalar>(c.entropy_coef);
-    }
-    actor_.backward(params, actor_cache_, d_out_, g_actor);
-
-    const Mat& v = critic_.forward(params + critic_offset_, ppo->inputs, critic_cache_);
-    d_value_.resize(1, n);
-    double value_loss = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const double diff = static_cast<double>(v(0, j)) - static_cast<double>(ppo->returns[j]);
-      value_loss += diff * diff;
-      d_value_(0, j) = static_cast<Scalar>(2.0 * c.value_coef * diff / n);
-    }
-    report.value_loss = value_loss / n;
-    total += c.value_coef * report.value_loss;
-    critic_.backward(params + critic_offset_, critic_cache_, d_value_, grad.data() + critic_offset_);
+  const int n = ppo->size();
+  const bool weighted = ppo->actor_weights.size() == n;
+  const Mat& out = actor_.forward(params, ppo->inputs, actor_cache_);
+  Row& logp = row_a_;
+  logp.resize(n);
+  if (discrete()) {
+    nn::Categorical<Scalar>::logProb(out, ppo->actions.row(0), logp);
+  } else {
+    nn::DiagGaussian<Scalar>::logProb(out, log_std, ppo->actions, logp);
   }
+  Row& d_logp = row_b_;
+  d_logp.resize(n);
+  const double eps = c.clip_range;
+  double policy_loss = 0.0, weighted_loss = 0.0, kl = 0.0, clipped = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double log_ratio = static_cast<double>(logp[j]) - static_cast<double>(ppo->old_log_probs[j]);
+    const double r = std::exp(log_ratio);
+    const double a = ppo->advantages[j];
+    const double s1 = r * a;
+    const double s2 = std::min(std::max(r, 1.0 - eps), 1.0 + eps) * a;
+    const double w = weighted ? static_cast<double>(ppo->actor_weights[j]) : 1.0;
+    const double loss = -std::min(s1, s2);
+    policy_loss += loss;
+    weighted_loss += w * loss;
+    // d(-min(s1, s2))/dlogp: -r A where the unclipped term is the minimum, 0 where clipping binds.
+    d_logp[j] = static_cast<Scalar>(s1 <= s2 ? -w * r * a / n : 0.0);
+    kl += (r - 1.0) - log_ratio;
+    clipped += std::abs(r - 1.0) > eps ? 1.0 : 0.0;
+  }
+  report.policy_loss = policy_loss / n;
+  report.approx_kl = kl / n;
+  report.clip_fraction = clipped / n;
+  total += weighted_loss / n;
 
-  if (bc != nullptr && bc->size() > 0) {
-    const int m = bc->size();
-    const bool weighted = bc->weights.size() == m;
-    const Mat& out = actor_.forward(params, bc->inputs, bc_cache_);
-    Row& logp = row_a_;
-    logp.resize(m);
-    const Vec bc_log_std = log_std.array().max(static_cast<Scalar>(bc->min_log_std));
-    if (discrete()) {
-      nn::Categorical<Scalar>::logProb(out, bc->actions.row(0), logp);
-    } else {
-      nn::DiagGaussian<Scalar>::logProb(out, bc_log_std, bc->actions, logp);
-    }
-    Row& d_logp = row_b_;
-    d_logp.resize(m);
-    double nll = 0.0, weighted_nll = 0.0;
-    int trimmed = 0;
-    const bool trimming = bc->trim > 0.0 && !discrete();
-    // The trim distance in action units, per dimension: trim standard deviations.
-    const Eigen::ArrayXd trim_distance =
-        trimming ? Eigen::ArrayXd(bc->trim * bc_log_std.template cast<double>().array().exp())
-                 : Eigen::ArrayXd();
-    for (int j = 0; j < m; ++j) {
-      double w = weighted ? static_cast<double>(bc->weights[j]) : 1.0;
-      if (trimming) {
-        for (Eigen::Index i = 0; i < out.rows(); ++i) {
-          if (std::abs(static_cast<double>(bc->actions(i, j) - out(i, j))) > trim_distance[i]) {
-            w = 0.0;
-            ++trimmed;
-            break;
-          }
-        }
-      }
-      nll -= logp[j];
-      weighted_nll -= w * logp[j];
-      d_logp[j] = static_cast<Scalar>(-w / m);
-    }
-    report.bc_nll = nll / m;
-    report.bc_trimmed = static_cast<double>(trimmed) / m;
-    total += weighted_nll / m;
-    if (discrete()) {
-      row_d_.setZero(m);
-      nn::Categorical<Scalar>::gradient(out, bc->actions.row(0), d_logp, row_d_, d_bc_out_);
-    } else {
-      Vec g_bc_log_std = Vec::Zero(log_std.size());
-      nn::DiagGaussian<Scalar>::logProbGradient(out, bc_log_std, bc->actions, d_logp, d_bc_out_,
-                                                g_bc_log_std);
-      for (Eigen::Index i = 0; i < log_std.size(); ++i) {
-        if (log_std[i] > static_cast<Scalar>(bc->min_log_std)) {  // no pull below the floor
-          g_log_std[i] += g_bc_log_std[i];
+  if (discrete()) {
+    Row& ent = row_c_;
+    ent.resize(n);
+    nn::Categorical<Scalar>::entropy(out, ent);
+    report.entropy = static_cast<double>(ent.sum()) / n;
+    total -= c.entropy_coef * report.entropy;
+    Row& d_ent = row_d_;
+    d_ent.setConstant(n, static_cast<Scalar>(-c.entropy_coef / n));
+    nn::Categorical<Scalar>::gradient(out, ppo->actions.row(0), d_logp, d_ent, d_out_);
+  } else {
+    report.entropy = static_cast<double>(nn::DiagGaussian<Scalar>::entropy(log_std));
+    total -= c.entropy_coef * report.entropy;
+    nn::DiagGaussian<Scalar>::logProbGradient(out, log_std, ppo->actions, d_logp, d_out_, g_log_std);
+    g_log_std.array() -= static_cast<Scalar>(c.entropy_coef);
+  }
+  actor_.backward(params, actor_cache_, d_out_, g_actor);
+}
+
+// Value loss: the critic's gradient.
+template <typename Scalar>
+void ActorCritic<Scalar>::addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad,
+                                       LossReport& report, double& total) const {
+  const PpoBatch<Scalar>* ppo = &batch;
+  const int n = ppo->size();
+  const Scalar* params = parameters_.data();
+  const Mat& v = critic_.forward(params + critic_offset_, ppo->inputs, critic_cache_);
+  d_value_.resize(1, n);
+  double value_loss = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double diff = static_cast<double>(v(0, j)) - static_cast<double>(ppo->returns[j]);
+    value_loss += diff * diff;
+    d_value_(0, j) = static_cast<Scalar>(2.0 * c.value_coef * diff / n);
+  }
+  report.value_loss = value_loss / n;
+  total += c.value_coef * report.value_loss;
+  critic_.backward(params + critic_offset_, critic_cache_, d_value_, grad.data() + critic_offset_);
+}
+
+// BC NLL (weighted, optionally trimmed, log-std floored): gradients of the actor and log-std.
+template <typename Scalar>
+void ActorCritic<Scalar>::addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, LossReport& report,
+                                    double& total) const {
+  const BcBatch<Scalar>* bc = &batch;
+  const Scalar* params = parameters_.data();
+  Scalar* g_actor = grad.data();
+  Eigen::Map<Vec> g_log_std(grad.data() + actor_.numParameters(), discrete() ? 0 : action_space_.size);
+  const auto log_std = logStd();
+  const int m = bc->size();
+  const bool weighted = bc->weights.size() == m;
+  const Mat& out = actor_.forward(params, bc->inputs, bc_cache_);
+  Row& logp = row_a_;
+  logp.resize(m);
+  const Vec bc_log_std = log_std.array().max(static_cast<Scalar>(bc->min_log_std));
+  if (discrete()) {
+    nn::Categorical<Scalar>::logProb(out, bc->actions.row(0), logp);
+  } else {
+    nn::DiagGaussian<Scalar>::logProb(out, bc_log_std, bc->actions, logp);
+  }
+  Row& d_logp = row_b_;
+  d_logp.resize(m);
+  double nll = 0.0, weighted_nll = 0.0;
+  int trimmed = 0;
+  const bool trimming = bc->trim > 0.0 && !discrete();
+  // The trim distance in action units, per dimension: trim standard deviations.
+  const Eigen::ArrayXd trim_distance =
+      trimming ? Eigen::ArrayXd(bc->trim * bc_log_std.template cast<double>().array().exp())
+               : Eigen::ArrayXd();
+  for (int j = 0; j < m; ++j) {
+    double w = weighted ? static_cast<double>(bc->weights[j]) : 1.0;
+    if (trimming) {
+      for (Eigen::Index i = 0; i < out.rows(); ++i) {
+        if (std::abs(static_cast<double>(bc->actions(i, j) - out(i, j))) > trim_distance[i]) {
+          w = 0.0;
+          ++trimmed;
+          break;
         }
       }
     }
-    actor_.backward(params, bc_cache_, d_bc_out_, g_actor);
+    nll -= logp[j];
+    weighted_nll -= w * logp[j];
+    d_logp[j] = static_cast<Scalar>(-w / m);
   }
-  report.total = total;
-  return report;
+  report.bc_nll = nll / m;
+  report.bc_trimmed = static_cast<double>(trimmed) / m;
+  total += weighted_nll / m;
+  if (discrete()) {
+    row_d_.setZero(m);
+    nn::Categorical<Scalar>::gradient(out, bc->actions.row(0), d_logp, row_d_, d_bc_out_);
+  } else {
+    Vec g_bc_log_std = Vec::Zero(log_std.size());
+    nn::DiagGaussian<Scalar>::logProbGradient(out, bc_log_std, bc->actions, d_logp, d_bc_out_, g_bc_log_std);
+    for (Eigen::Index i = 0; i < log_std.size(); ++i) {
+      if (log_std[i] > static_cast<Scalar>(bc->min_log_std)) {  // no pull below the floor
+        g_log_std[i] += g_bc_log_std[i];
+      }
+    }
+  }
+  actor_.backward(params, bc_cache_, d_bc_out_, g_actor);
 }
 
 template <typename Scalar>

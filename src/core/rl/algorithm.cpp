@@ -39,7 +39,8 @@ AlgorithmRegistry& AlgorithmRegistry::instance() {
 
 void AlgorithmRegistry::add(AlgorithmEntry entry) {
   for (const AlgorithmEntry& e : entries_) {
-    if (e.name == entry.name) throw std::invalid_argument("algorithm '" + entry.name + "' is registered already");
+    if (e.name == entry.name)
+      throw std::invalid_argument("algorithm '" + entry.name + "' is registered already");
   }
   if (!entry.make) throw std::invalid_argument("algorithm '" + entry.name + "' has no factory");
   entries_.push_back(std::move(entry));

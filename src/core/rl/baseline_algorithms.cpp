@@ -8,7 +8,8 @@
 namespace rcbc::rl {
 
 PpoRsAlgorithm::PpoRsAlgorithm(const AlgorithmContext& context) : Algorithm(context) {
-  if (!context.config.reward_shaping) throw std::invalid_argument("Trainer: ppo_rs needs TrainerConfig::reward_shaping");
+  if (!context.config.reward_shaping)
+    throw std::invalid_argument("Trainer: ppo_rs needs TrainerConfig::reward_shaping");
 }
 
 CollectionHooks PpoRsAlgorithm::collectionHooks() const {
@@ -21,8 +22,8 @@ PpoGailAlgorithm::PpoGailAlgorithm(const AlgorithmContext& context)
     : Algorithm(context), discriminator_(context.config.gail, context.policy, context.config.seed) {}
 
 void PpoGailAlgorithm::relabelRewards(Rollout& rollout, IterationStats& stats) {
-  stats.discriminator_loss = discriminator_.train(context_.policy, rollout.buffer, context_.demonstrations,
-                                                  *context_.batch_rng);
+  stats.discriminator_loss =
+      discriminator_.train(context_.policy, rollout.buffer, context_.demonstrations, *context_.batch_rng);
   discriminator_.relabel(rollout.buffer);
 }
 
@@ -52,6 +53,8 @@ const BcBatch<float>* Constrain2Algorithm::bcBatch(Rng& rng) {
 }
 
 void Constrain2Algorithm::save(nn::Checkpoint& checkpoint) const { mu_.save(checkpoint, "multiplier/"); }
-void Constrain2Algorithm::load(const nn::Checkpoint& checkpoint) { mu_.loadIfSameSize(checkpoint, "multiplier/"); }
+void Constrain2Algorithm::load(const nn::Checkpoint& checkpoint) {
+  mu_.loadIfSameSize(checkpoint, "multiplier/");
+}
 
 }  // namespace rcbc::rl

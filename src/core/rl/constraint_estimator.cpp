@@ -14,7 +14,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // The constraint's return of each finished episode, by episode id.
 std::unordered_map<long long, double> returnById(const Rollout& rollout, bool discounted) {
   std::unordered_map<long long, double> by_id;
-  for (const FinishedEpisode& e : rollout.episodes) by_id[e.id] = discounted ? e.discounted_return : e.env_return;
+  for (const FinishedEpisode& e : rollout.episodes)
+    by_id[e.id] = discounted ? e.discounted_return : e.env_return;
   return by_id;
 }
 

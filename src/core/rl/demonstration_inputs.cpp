@@ -6,7 +6,8 @@
 
 namespace rcbc::rl {
 
-DemonstrationInputs::DemonstrationInputs(const data::DemonstrationDataset* demonstrations, const envs::Env& env) {
+DemonstrationInputs::DemonstrationInputs(const data::DemonstrationDataset* demonstrations,
+                                         const envs::Env& env) {
   if (demonstrations == nullptr || demonstrations->empty()) return;
   const envs::Space obs_space = env.observationSpace();
   const envs::Space act_space = env.actionSpace();
@@ -14,8 +15,9 @@ DemonstrationInputs::DemonstrationInputs(const data::DemonstrationDataset* demon
       demonstrations->actionSize() != act_space.vectorSize()) {
     throw std::invalid_argument("Trainer: demonstrations have observation/action sizes " +
                                 std::to_string(demonstrations->observationSize()) + "/" +
-                                std::to_string(demonstrations->actionSize()) + ", env " + env.name() + " has " +
-                                std::to_string(obs_space.size) + "/" + std::to_string(act_space.vectorSize()));
+                                std::to_string(demonstrations->actionSize()) + ", env " + env.name() +
+                                " has " + std::to_string(obs_space.size) + "/" +
+                                std::to_string(act_space.vectorSize()));
   }
   actions_ = demonstrations->actions().cast<float>();
   if (act_space.kind == envs::Space::Kind::Discrete) {

@@ -34,7 +34,8 @@ GailDiscriminator::GailDiscriminator(const GailConfig& config, const Policy& pol
 }
 
 void GailDiscriminator::features(const Policy& p, const Eigen::Ref<const Eigen::MatrixXf>& inputs,
-                                 const Eigen::Ref<const Eigen::MatrixXf>& actions, Eigen::MatrixXf& out) const {
+                                 const Eigen::Ref<const Eigen::MatrixXf>& actions,
+                                 Eigen::MatrixXf& out) const {
   const int obs = p.observationSize();
   out.setZero(obs + actionFeatures(p), inputs.cols());
   out.topRows(obs) = inputs.topRows(obs);
@@ -44,8 +45,8 @@ void GailDiscriminator::features(const Policy& p, const Eigen::Ref<const Eigen::
       out(obs + static_cast<int>(actions(0, j)), j) = 1.0f;
     } else {
       for (int i = 0; i < space.size; ++i) {
-        out(obs + i, j) =
-            static_cast<float>(std::min(std::max(static_cast<double>(actions(i, j)), space.low[i]), space.high[i]));
+        out(obs + i, j) = static_cast<float>(
+            std::min(std::max(static_cast<double>(actions(i, j)), space.low[i]), space.high[i]));
       }
     }
   }

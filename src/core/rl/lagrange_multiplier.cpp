@@ -97,7 +97,8 @@ void LagrangeMultiplier::load(const nn::Checkpoint& checkpoint, const std::strin
 }
 
 bool LagrangeMultiplier::loadIfSameSize(const nn::Checkpoint& checkpoint, const std::string& prefix) {
-  if (!checkpoint.hasTensor(prefix + "lambda") || checkpoint.tensor(prefix + "lambda").rows != numStates()) return false;
+  if (!checkpoint.hasTensor(prefix + "lambda") || checkpoint.tensor(prefix + "lambda").rows != numStates())
+    return false;
   load(checkpoint, prefix);
   return true;
 }

@@ -21,10 +21,11 @@ double sigmoid(double z) {
   return e / (1.0 + e);
 }
 
-
 // A multiplier table saved under "multiplier/" (loaded only when the sizes match, so a
 // checkpoint of another multiplier layout leaves the initial values).
-void saveTable(nn::Checkpoint& checkpoint, const LagrangeMultiplier& table) { table.save(checkpoint, "multiplier/"); }
+void saveTable(nn::Checkpoint& checkpoint, const LagrangeMultiplier& table) {
+  table.save(checkpoint, "multiplier/");
+}
 void loadTable(const nn::Checkpoint& checkpoint, LagrangeMultiplier& table) {
   table.loadIfSameSize(checkpoint, "multiplier/");
 }
@@ -33,7 +34,8 @@ void loadTable(const nn::Checkpoint& checkpoint, LagrangeMultiplier& table) {
 class DemonstrationStates {
  public:
   void resolve(const Eigen::Ref<const Eigen::MatrixXd>& observations, const ObservationStates* visited) {
-    if (static_cast<Eigen::Index>(states_.size()) != observations.cols()) states_.assign(observations.cols(), -1);
+    if (static_cast<Eigen::Index>(states_.size()) != observations.cols())
+      states_.assign(observations.cols(), -1);
     if (visited == nullptr) return;
     for (Eigen::Index j = 0; j < observations.cols(); ++j) {
       if (states_[j] >= 0) continue;
@@ -68,7 +70,9 @@ class GlobalMultiplier : public Multiplier {
     out.setConstant(rollout.size(), static_cast<float>(table_.value()));
   }
   float demoValue(int, double) const override { return static_cast<float>(table_.value()); }
-  double valueAt(const Eigen::Ref<const Eigen::MatrixXf>&, int, double) const override { return table_.value(); }
+  double valueAt(const Eigen::Ref<const Eigen::MatrixXf>&, int, double) const override {
+    return table_.value();
+  }
   const LagrangeMultiplier* lagrange() const override { return &table_; }
   void save(nn::Checkpoint& checkpoint) const override { saveTable(checkpoint, table_); }
   void load(const nn::Checkpoint& checkpoint) override { loadTable(checkpoint, table_); }
@@ -80,7 +84,8 @@ class GlobalMultiplier : public Multiplier {
 
 class TabularMultiplier : public Multiplier {
  public:
-  TabularMultiplier(const RcbcConfig& config, int states) : config_(config), table_(states, config.lagrange) {}
+  TabularMultiplier(const RcbcConfig& config, int states)
+      : config_(config), table_(states, config.lagrange) {}
   void update(const Rollout& rollout, const ConstraintReport& report) override {
     const int states = table_.numStates();
     std::vector<double> c_mean(states, 0.0);
@@ -99,7 +104,8 @@ class TabularMultiplier : public Multiplier {
   }
   void pairValues(const Rollout& rollout, Eigen::VectorXf& out) override {
     out.resize(rollout.size());
-    for (int t = 0; t < rollout.size(); ++t) out[t] = static_cast<float>(at(rollout.buffer.discrete_states[t]));
+    for (int t = 0; t < rollout.size(); ++t)
+      out[t] = static_cast<float>(at(rollout.buffer.discrete_states[t]));
   }
   void prepareDemonstrations(const DemonstrationInputs& demonstrations, const Rollout& rollout) override {
     demo_states_.resolve(demonstrations.observations(), rollout.observation_states);
@@ -157,7 +163,8 @@ class NetworkMultiplier : public Multiplier {
     for (int epoch = 0; epoch < config_.multiplier_epochs; ++epoch) {
       const auto& z = net_.forward(params_.data(), inputs, cache_);
       for (std::size_t k = 0; k < pairs.size(); ++k) {
-        dz(0, k) = static_cast<float>(sigmoid(z(0, k)) * report.pair_constraint[pairs[k]] / (scale * pairs.size()));
+        dz(0, k) =
+            static_cast<float>(sigmoid(z(0, k)) * report.pair_constraint[pairs[k]] / (scale * pairs.size()));
       }
       grad_.setZero(net_.numParameters());
       net_.backward(params_.data(), cache_, dz, grad_.data());
@@ -247,7 +254,8 @@ class AlphaBinnedMultiplier : public Multiplier {
   void pairValues(const Rollout& rollout, Eigen::VectorXf& out) override {
     out.resize(rollout.size());
     for (int t = 0; t < rollout.size(); ++t) {
-      out[t] = static_cast<float>(binValue(nearest(rollout.pair_alpha[t]), rollout.buffer.discrete_states[t]));
+      out[t] =
+          static_cast<float>(binValue(nearest(rollout.pair_alpha[t]), rollout.buffer.discrete_states[t]));
     }
   }
   void prepareDemonstrations(const DemonstrationInputs& demonstrations, const Rollout& rollout) override {
@@ -288,7 +296,8 @@ class AlphaBinnedMultiplier : public Multiplier {
   int nearest(double alpha) const {
     int best = 0;
     for (int k = 1; k < static_cast<int>(config_.alpha_samples.size()); ++k) {
-      if (std::abs(config_.alpha_samples[k] - alpha) < std::abs(config_.alpha_samples[best] - alpha)) best = k;
+      if (std::abs(config_.alpha_samples[k] - alpha) < std::abs(config_.alpha_samples[best] - alpha))
+        best = k;
     }
     return best;
   }
@@ -301,8 +310,8 @@ class AlphaBinnedMultiplier : public Multiplier {
 
 }  // namespace
 
-std::unique_ptr<Multiplier> makeMultiplier(const RcbcConfig& config, const Policy& policy, const envs::Env& env,
-                                           std::uint64_t seed) {
+std::unique_ptr<Multiplier> makeMultiplier(const RcbcConfig& config, const Policy& policy,
+                                           const envs::Env& env, std::uint64_t seed) {
   const bool tabular = config.multiplier == MultiplierKind::Tabular;
   if (tabular && env.numDiscreteStates() <= 0) {
     throw std::invalid_argument("Trainer: a tabular lambda needs a discrete env; " + env.name() +

@@ -9,7 +9,8 @@
 namespace rcbc::rl {
 
 void shuffle(std::vector<int>& values, Rng& rng) {
-  for (int i = static_cast<int>(values.size()) - 1; i > 0; --i) std::swap(values[i], values[uniformIndex(rng, i + 1)]);
+  for (int i = static_cast<int>(values.size()) - 1; i > 0; --i)
+    std::swap(values[i], values[uniformIndex(rng, i + 1)]);
 }
 
 PpoUpdate::PpoUpdate(int num_parameters, const PpoConfig& config)
@@ -59,7 +60,8 @@ UpdateSummary PpoUpdate::run(Policy& policy, const RolloutBuffer& buffer, Rng& r
         const double mean = b.advantages.mean();
         const double var = (b.advantages.array() - static_cast<float>(mean)).square().sum() / (n - 1);
         b.advantages =
-            ((b.advantages.array() - static_cast<float>(mean)) / static_cast<float>(std::sqrt(var) + 1e-8)).matrix();
+            ((b.advantages.array() - static_cast<float>(mean)) / static_cast<float>(std::sqrt(var) + 1e-8))
+                .matrix();
       }
       terms.actorWeights(order_.data() + start, n, b.actor_weights);
       const BcBatch<float>* bc = terms.bcBatch(rng);
@@ -77,8 +79,8 @@ UpdateSummary PpoUpdate::run(Policy& policy, const RolloutBuffer& buffer, Rng& r
       if (bc != nullptr) ++bc_batches;
     }
   }
-  for (double* v : {&sum.policy_loss, &sum.value_loss, &sum.entropy, &sum.bc_nll, &sum.bc_trimmed, &sum.approx_kl,
-                    &sum.clip_fraction})
+  for (double* v : {&sum.policy_loss, &sum.value_loss, &sum.entropy, &sum.bc_nll, &sum.bc_trimmed,
+                    &sum.approx_kl, &sum.clip_fraction})
     *v /= batches;
   sum.with_bc = bc_batches > 0;
   return sum;
@@ -93,7 +95,8 @@ void PpoUpdate::save(nn::Checkpoint& checkpoint) const {
 void PpoUpdate::load(const nn::Checkpoint& checkpoint) {
   if (!checkpoint.hasTensor("adam/m")) return;
   const auto n = grad_.size();
-  adam_.setState(static_cast<long long>(checkpoint.scalar("adam/t")), checkpoint.tensor("adam/m", n, 1).matrix().cast<float>(),
+  adam_.setState(static_cast<long long>(checkpoint.scalar("adam/t")),
+                 checkpoint.tensor("adam/m", n, 1).matrix().cast<float>(),
                  checkpoint.tensor("adam/v", n, 1).matrix().cast<float>());
 }
 

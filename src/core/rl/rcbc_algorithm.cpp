@@ -8,29 +8,34 @@
 
 namespace rcbc::rl {
 
-RcbcAlgorithm::RcbcAlgorithm(const AlgorithmContext& context) : Algorithm(context), config_(context.config.rcbc) {
+RcbcAlgorithm::RcbcAlgorithm(const AlgorithmContext& context)
+    : Algorithm(context), config_(context.config.rcbc) {
   if (context.config.ppo.normalize_rewards &&
       (config_.estimate == ConstraintEstimate::CriticQ || !config_.correction_checkpoint.empty())) {
     throw std::invalid_argument(
-        "Trainer: ppo.normalize_rewards rescales the critic; it cannot be combined with rcbc.estimate critic_q or "
+        "Trainer: ppo.normalize_rewards rescales the critic; it cannot be combined with rcbc.estimate "
+        "critic_q or "
         "rcbc.correction_checkpoint");
   }
   if (config_.estimate == ConstraintEstimate::DeterministicReturn &&
       (config_.multiplier != MultiplierKind::Global || !config_.correction_checkpoint.empty() ||
        !config_.alpha_samples.empty())) {
     throw std::invalid_argument(
-        "Trainer: rcbc.estimate deterministic_return gives one global estimate: it needs rcbc.multiplier global, no "
+        "Trainer: rcbc.estimate deterministic_return gives one global estimate: it needs rcbc.multiplier "
+        "global, no "
         "rcbc.correction_checkpoint and no rcbc.alpha_samples");
   }
   if (!config_.correction_checkpoint.empty()) startFromCorrectionCheckpoint();
   if (!config_.alpha_samples.empty()) {
-    if (!context.policy.config().alpha_conditioned || config_.multiplier == MultiplierKind::Network || old_policy_) {
+    if (!context.policy.config().alpha_conditioned || config_.multiplier == MultiplierKind::Network ||
+        old_policy_) {
       throw std::invalid_argument(
           "Trainer: rcbc.alpha_samples needs algorithm rcbc, policy.alpha_conditioned, the global or tabular "
           "multiplier and no correction checkpoint");
     }
     for (double a : config_.alpha_samples) {
-      if (!std::isfinite(a) || a < 0.0) throw std::invalid_argument("Trainer: alpha_samples must be finite and >= 0");
+      if (!std::isfinite(a) || a < 0.0)
+        throw std::invalid_argument("Trainer: alpha_samples must be finite and >= 0");
     }
   }
   estimator_ = makeConstraintEstimator(config_, old_policy_ != nullptr);
@@ -49,7 +54,8 @@ void RcbcAlgorithm::startFromCorrectionCheckpoint() {
   const envs::Space act_space = context_.env.actionSpace();
   if (!loaded.actionSpace().sameAs(act_space) || loaded.observationSize() != obs_space.size) {
     throw std::invalid_argument("Trainer: correction checkpoint '" + path +
-                                "' was trained for other observation/action spaces than env " + context_.env.name());
+                                "' was trained for other observation/action spaces than env " +
+                                context_.env.name());
   }
   Rng init_rng(deriveSeed(context_.config.seed, 3));
   Policy& policy = context_.policy;
@@ -80,11 +86,12 @@ CollectionHooks RcbcAlgorithm::collectionHooks() const {
 // Deterministic estimate: the policy that collected the iteration, mean action, on the training
 // env; every step counts towards the iteration.
 void RcbcAlgorithm::afterCollection(Rollout& rollout, IterationStats& stats) {
-  if (config_.estimate != ConstraintEstimate::DeterministicReturn || stats.iteration % config_.estimate_every != 0)
+  if (config_.estimate != ConstraintEstimate::DeterministicReturn ||
+      stats.iteration % config_.estimate_every != 0)
     return;
-  const EvaluationResult result =
-      context_.evaluateOnTrainingEnv(config_.estimate_episodes, deriveSeed(deriveSeed(context_.config.seed, 8), stats.iteration),
-                                     context_.config.ppo.max_episode_steps);
+  const EvaluationResult result = context_.evaluateOnTrainingEnv(
+      config_.estimate_episodes, deriveSeed(deriveSeed(context_.config.seed, 8), stats.iteration),
+      context_.config.ppo.max_episode_steps);
   for (int length : result.lengths) rollout.estimate_steps += length;
   rollout.divergences += result.divergences;
   rollout.estimate_return = result.meanReturn();

@@ -7,7 +7,8 @@
 
 namespace rcbc::rl {
 
-ReturnNormalizer::ReturnNormalizer(int num_envs, double gamma) : gamma_(gamma), running_returns_(num_envs, 0.0) {}
+ReturnNormalizer::ReturnNormalizer(int num_envs, double gamma)
+    : gamma_(gamma), running_returns_(num_envs, 0.0) {}
 
 void ReturnNormalizer::apply(Rollout& rollout) {
   RolloutBuffer& buffer = rollout.buffer;
@@ -34,7 +35,8 @@ void ReturnNormalizer::save(nn::Checkpoint& checkpoint, const std::string& prefi
 void ReturnNormalizer::load(const nn::Checkpoint& checkpoint, const std::string& prefix) {
   if (!checkpoint.hasTensor(prefix + "running_returns")) return;  // written before it was saved
   return_stats_ = nn::RunningNormalizer::load(checkpoint, prefix + "stats/");
-  running_returns_ = checkpoint.tensor(prefix + "running_returns", static_cast<long>(running_returns_.size()), 1).data;
+  running_returns_ =
+      checkpoint.tensor(prefix + "running_returns", static_cast<long>(running_returns_.size()), 1).data;
 }
 
 }  // namespace rcbc::rl

@@ -9,10 +9,7 @@
 
 namespace rcbc::rl {
 
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 double meanEpisodeReturn(const Rollout& rollout) {
   if (rollout.episodes.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -92,7 +89,9 @@ RolloutCollector::RolloutCollector(const std::vector<envs::Env*>& envs, std::uin
     slot->index = static_cast<int>(i);
     slot->env = envs[i];
     // Env 0: the single-env streams; others: streams derived from those and i.
-    auto stream = [&](std::uint64_t s) { return i == 0 ? deriveSeed(seed, s) : deriveSeed(deriveSeed(seed, s), i); };
+    auto stream = [&](std::uint64_t s) {
+      return i == 0 ? deriveSeed(seed, s) : deriveSeed(deriveSeed(seed, s), i);
+    };
     slot->env_rng.seed(stream(1));
     slot->policy_rng.seed(stream(2));
     slot->alpha_rng.seed(stream(7));
@@ -186,33 +185,33 @@ Rollout& RolloutCollector::collect(Policy& policy, double alpha, int steps, cons
   return rollout_;
 }
 
-void RolloutCollector::collectSlice(EnvSlot& slot, Policy& policy, double alpha, const CollectionHooks& hooks) {
-  RolloutBuffer& buffer = rollout_.buffer;
+void RolloutCollector::startEpisode(EnvSlot& slot, const Policy* old, const CollectionHooks& hooks) {
+  FinishedEpisode& episode = slot.episode;
+  slot.env->reset(slot.env_rng, slot.step);
+  slot.need_reset = false;
+  episode.env_return = 0.0;
+  episode.discounted_return = 0.0;
+  episode.length = 0;
+  slot.discount = 1.0;
+  episode.id = ++slot.episodes_started * numEnvs() + slot.index;
+  if (hooks.old_value_at_start) {
+    old->makeInputs(slot.step.observation, slot.old_input);
+    episode.old_start_value = old->value(slot.old_input);
+  }
+  if (hooks.draw_alpha) episode.alpha = hooks.draw_alpha(slot.alpha_rng);
+}
+
+void RolloutCollector::collectSlice(EnvSlot& slot, Policy& policy, double alpha,
+                                    const CollectionHooks& hooks) {
   const Policy* old = hooks.old_policy == nullptr ? nullptr
                       : slot.index == 0           ? hooks.old_policy
                                                   : slot.old_policy.get();
   const bool normalize = policy.config().normalize_observations;
-  const bool record = slot.index > 0 && normalize;
-  FinishedEpisode& episode = slot.episode;
-  auto inputAlpha = [&] { return hooks.draw_alpha ? episode.alpha : alpha; };
   for (int t = slot.begin; t < slot.end; ++t) {
-    if (slot.need_reset) {
-      slot.env->reset(slot.env_rng, slot.step);
-      slot.need_reset = false;
-      episode.env_return = 0.0;
-      episode.discounted_return = 0.0;
-      episode.length = 0;
-      slot.discount = 1.0;
-      episode.id = ++slot.episodes_started * numEnvs() + slot.index;
-      if (hooks.old_value_at_start) {
-        old->makeInputs(slot.step.observation, slot.old_input);
-        episode.old_start_value = old->value(slot.old_input);
-      }
-      if (hooks.draw_alpha) episode.alpha = hooks.draw_alpha(slot.alpha_rng);
-    }
+    if (slot.need_reset) startEpisode(slot, old, hooks);
     if (normalize) {
       policy.normalizer().update(slot.step.observation);
-      if (record) slot.observations.col(slot.observed++) = slot.step.observation;
+      if (slot.index > 0) slot.observations.col(slot.observed++) = slot.step.observation;
     }
     if (hooks.record_observation_states && slot.step.discrete_state >= 0) {
       if (slot.index == 0) {
@@ -221,64 +220,75 @@ void RolloutCollector::collectSlice(EnvSlot& slot, Policy& policy, double alpha,
         slot.observation_states.emplace_back(observationKey(slot.step.observation), slot.step.discrete_state);
       }
     }
-    policy.makeInputs(slot.step.observation, inputAlpha(), slot.step_input);
-    double log_prob = 0.0, value = 0.0;
-    policy.act(slot.step_input, slot.policy_rng, false, slot.env_action, slot.raw_action, log_prob, value);
-    buffer.inputs.col(t) = slot.step_input.col(0);
-    buffer.actions.col(t) = slot.raw_action;
-    buffer.log_probs[t] = static_cast<float>(log_prob);
-    buffer.values[t] = static_cast<float>(value);
-    buffer.discrete_states[t] = slot.step.discrete_state;
-    buffer.episode_ids[t] = episode.id;
-    rollout_.pair_alpha[t] = episode.alpha;
-
-    slot.env->step(slot.env_action, slot.step);
-    ++episode.length;
-    const double reward = slot.step.reward;
-    double learning_reward = reward;
-    if (hooks.reward_bonus) learning_reward += hooks.reward_bonus(slot.step);
-    buffer.rewards[t] = static_cast<float>(learning_reward);
-    buffer.env_rewards[t] = static_cast<float>(reward);
-    episode.env_return += reward;
-    episode.discounted_return += slot.discount * reward;
-    slot.discount *= gamma_;
-    for (std::size_t k = 0; k < slot.metric_sums.size() && k < slot.step.metrics.size(); ++k) {
-      slot.metric_sums[k] += slot.step.metrics[k];
-    }
-    if (slot.step.diverged) ++slot.divergences;
-    const bool terminated = slot.step.terminated || slot.step.diverged;
-    const bool truncated = !terminated && (slot.step.truncated ||
-                                           (max_episode_steps_ > 0 && episode.length >= max_episode_steps_));
-    buffer.terminated[t] = terminated;
-    buffer.truncated[t] = truncated;
-    buffer.next_values[t] = 0.0f;
-    if (truncated) {
-      policy.makeInputs(slot.step.observation, inputAlpha(), slot.step_input);
-      buffer.next_values[t] = static_cast<float>(policy.value(slot.step_input));
-    }
-    if (old != nullptr) {
-      // Q_old(s,a) = r + gamma V_old(s'): the old critic with the old (frozen) normaliser.
-      double next_value = 0.0;
-      if (!terminated) {
-        old->makeInputs(slot.step.observation, slot.old_input);
-        next_value = old->value(slot.old_input);
-      }
-      rollout_.q_old[t] = static_cast<float>(reward + gamma_ * next_value);
-    }
-    if (terminated || truncated) {
-      slot.finished.push_back(episode);
-      slot.need_reset = true;
-    }
+    const double input_alpha = hooks.draw_alpha ? slot.episode.alpha : alpha;
+    collectStep(slot, t, policy, input_alpha, old, hooks);
   }
   // Bootstrap values of the slice's non-final steps.
+  RolloutBuffer& buffer = rollout_.buffer;
   for (int t = slot.begin; t < slot.end; ++t) {
     if (buffer.episodeEnds(t)) continue;
     if (t + 1 < slot.end) {
       buffer.next_values[t] = buffer.values[t + 1];
     } else {
-      policy.makeInputs(slot.step.observation, inputAlpha(), slot.step_input);
+      const double input_alpha = hooks.draw_alpha ? slot.episode.alpha : alpha;
+      policy.makeInputs(slot.step.observation, input_alpha, slot.step_input);
       buffer.next_values[t] = static_cast<float>(policy.value(slot.step_input));
     }
+  }
+}
+
+// Acts in slot's env and stores step t: the policy's sample, the rewards, the episode's end.
+void RolloutCollector::collectStep(EnvSlot& slot, int t, Policy& policy, double input_alpha,
+                                   const Policy* old, const CollectionHooks& hooks) {
+  RolloutBuffer& buffer = rollout_.buffer;
+  FinishedEpisode& episode = slot.episode;
+  policy.makeInputs(slot.step.observation, input_alpha, slot.step_input);
+  double log_prob = 0.0, value = 0.0;
+  policy.act(slot.step_input, slot.policy_rng, false, slot.env_action, slot.raw_action, log_prob, value);
+  buffer.inputs.col(t) = slot.step_input.col(0);
+  buffer.actions.col(t) = slot.raw_action;
+  buffer.log_probs[t] = static_cast<float>(log_prob);
+  buffer.values[t] = static_cast<float>(value);
+  buffer.discrete_states[t] = slot.step.discrete_state;
+  buffer.episode_ids[t] = episode.id;
+  rollout_.pair_alpha[t] = episode.alpha;
+
+  slot.env->step(slot.env_action, slot.step);
+  ++episode.length;
+  const double reward = slot.step.reward;
+  double learning_reward = reward;
+  if (hooks.reward_bonus) learning_reward += hooks.reward_bonus(slot.step);
+  buffer.rewards[t] = static_cast<float>(learning_reward);
+  buffer.env_rewards[t] = static_cast<float>(reward);
+  episode.env_return += reward;
+  episode.discounted_return += slot.discount * reward;
+  slot.discount *= gamma_;
+  for (std::size_t k = 0; k < slot.metric_sums.size() && k < slot.step.metrics.size(); ++k) {
+    slot.metric_sums[k] += slot.step.metrics[k];
+  }
+  if (slot.step.diverged) ++slot.divergences;
+  const bool terminated = slot.step.terminated || slot.step.diverged;
+  const bool truncated = !terminated && (slot.step.truncated ||
+                                         (max_episode_steps_ > 0 && episode.length >= max_episode_steps_));
+  buffer.terminated[t] = terminated;
+  buffer.truncated[t] = truncated;
+  buffer.next_values[t] = 0.0f;
+  if (truncated) {
+    policy.makeInputs(slot.step.observation, input_alpha, slot.step_input);
+    buffer.next_values[t] = static_cast<float>(policy.value(slot.step_input));
+  }
+  if (old != nullptr) {
+    // Q_old(s,a) = r + gamma V_old(s'): the old critic with the old (frozen) normaliser.
+    double next_value = 0.0;
+    if (!terminated) {
+      old->makeInputs(slot.step.observation, slot.old_input);
+      next_value = old->value(slot.old_input);
+    }
+    rollout_.q_old[t] = static_cast<float>(reward + gamma_ * next_value);
+  }
+  if (terminated || truncated) {
+    slot.finished.push_back(episode);
+    slot.need_reset = true;
   }
 }
 

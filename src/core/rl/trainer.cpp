@@ -45,7 +45,8 @@ void checkConfig(const TrainerConfig& config, int num_envs) {
 
 }  // namespace
 
-Trainer::Trainer(envs::Env& env, const TrainerConfig& config, const data::DemonstrationDataset* demonstrations)
+Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
+                 const data::DemonstrationDataset* demonstrations)
     : Trainer(std::vector<envs::Env*>{&env}, config, demonstrations) {}
 
 Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& config,
@@ -53,15 +54,21 @@ Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& confi
     : env_(firstEnv(envs)), config_(config), no_multiplier_(1, config.rcbc.lagrange) {
   const AlgorithmEntry& entry = AlgorithmRegistry::instance().find(config_.algorithm);
   if (entry.needs_demonstrations && (demonstrations == nullptr || demonstrations->empty())) {
-    throw std::invalid_argument("Trainer: algorithm " + entry.name + " needs a non-empty demonstration dataset");
+    throw std::invalid_argument("Trainer: algorithm " + entry.name +
+                                " needs a non-empty demonstration dataset");
   }
   checkConfig(config_, static_cast<int>(envs.size()));
-  collector_ = std::make_unique<RolloutCollector>(envs, config_.seed, config_.ppo.gamma, config_.ppo.max_episode_steps);
+  collector_ = std::make_unique<RolloutCollector>(envs, config_.seed, config_.ppo.gamma,
+                                                  config_.ppo.max_episode_steps);
   batch_rng_.seed(deriveSeed(config_.seed, 4));
   Rng init_rng(deriveSeed(config_.seed, 3));
   policy_ = Policy(env_.observationSpace(), env_.actionSpace(), config_.policy, init_rng);
   demonstrations_ = DemonstrationInputs(demonstrations, env_);
-  const AlgorithmContext context{config_, policy_, env_, demonstrations_, &batch_rng_,
+  const AlgorithmContext context{config_,
+                                 policy_,
+                                 env_,
+                                 demonstrations_,
+                                 &batch_rng_,
                                  [this](int episodes, std::uint64_t seed, int max_steps) {
                                    collector_->abandonEpisodes(&env_);
                                    return evaluatePolicy(policy_, env_, episodes, seed, max_steps);
@@ -84,7 +91,8 @@ Trainer::~Trainer() = default;
 
 void Trainer::setAlpha(double alpha) {
   if (!std::isfinite(alpha) || alpha < 0.0) {
-    throw std::invalid_argument("Trainer::setAlpha: alpha must be finite and >= 0, got " + std::to_string(alpha));
+    throw std::invalid_argument("Trainer::setAlpha: alpha must be finite and >= 0, got " +
+                                std::to_string(alpha));
   }
   alpha_ = alpha;
   policy_.setAlpha(alpha);
@@ -149,7 +157,8 @@ IterationStats Trainer::iterate() {
   if (!update.with_bc && !demonstrations_.empty()) stats.bc_loss = demonstrations_.meanNll(policy_);
   stats.update_seconds = secondsSince(update_start);
   const double wall = stats.collect_seconds + stats.update_seconds;
-  stats.steps_per_second = wall > 0 ? static_cast<double>(ppo.steps_per_iteration + stats.estimate_steps) / wall : 0.0;
+  stats.steps_per_second =
+      wall > 0 ? static_cast<double>(ppo.steps_per_iteration + stats.estimate_steps) / wall : 0.0;
   return stats;
 }
 
@@ -187,14 +196,16 @@ void Trainer::save(const std::string& path, const std::map<std::string, std::str
 void Trainer::load(const std::string& path) {
   const nn::Checkpoint cp = nn::Checkpoint::load(path);
   const Policy loaded = Policy::load(cp, "policy/");
-  if (loaded.numParameters() != policy_.numParameters() || !loaded.actionSpace().sameAs(policy_.actionSpace()) ||
+  if (loaded.numParameters() != policy_.numParameters() ||
+      !loaded.actionSpace().sameAs(policy_.actionSpace()) ||
       loaded.observationSize() != policy_.observationSize() || loaded.inputSize() != policy_.inputSize()) {
     const auto layout = [](const Policy& p) {
-      return std::to_string(p.observationSize()) + " observations, " + std::to_string(p.inputSize()) + " inputs, " +
-             std::to_string(p.actionSpace().size) + " actions, " + std::to_string(p.numParameters()) + " parameters";
+      return std::to_string(p.observationSize()) + " observations, " + std::to_string(p.inputSize()) +
+             " inputs, " + std::to_string(p.actionSpace().size) + " actions, " +
+             std::to_string(p.numParameters()) + " parameters";
     };
-    throw std::runtime_error("checkpoint '" + path + "': policy does not match this trainer (env " + env_.name() +
-                             ": " + layout(policy_) + "; the checkpoint has " + layout(loaded) +
+    throw std::runtime_error("checkpoint '" + path + "': policy does not match this trainer (env " +
+                             env_.name() + ": " + layout(policy_) + "; the checkpoint has " + layout(loaded) +
                              "); use a checkpoint trained on this env with the same policy settings "
                              "(hidden_sizes, alpha_conditioned), or train without it");
   }
