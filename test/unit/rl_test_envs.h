@@ -50,9 +50,8 @@ class TargetReachEnv : public envs::Env {
   int t_ = 0;
 };
 
-// Corridor of 5 cells, start in the middle (2). Actions: 0 left, 1 right. Cell 0 ends the episode
-// with +0.5, cell 4 with +1 (r_max = 1). 20 steps at most (truncated). Observation: one-hot cell.
-class CorridorEnv : public envs::Env {
+// Five cells in a row, one-hot observation, actions 0 left and 1 right, start in the middle.
+class CellRowEnv : public envs::Env {
  public:
   static constexpr int kCells = 5;
   envs::Space observationSpace() const override {
@@ -66,25 +65,21 @@ class CorridorEnv : public envs::Env {
     t_ = 0;
     fill(step, 0.0);
   }
-  void step(const Eigen::VectorXd& action, envs::Step& step) override {
-    if (action.size() != 1 || !(action[0] == 0.0 || action[0] == 1.0)) {
-      throw std::invalid_argument("CorridorEnv: action must be 0 or 1");
-    }
-    cell_ += action[0] == 1.0 ? 1 : -1;
-    ++t_;
-    const double reward = cell_ == 0 ? 0.5 : (cell_ == kCells - 1 ? 1.0 : 0.0);
-    fill(step, reward);
-    step.terminated = cell_ == 0 || cell_ == kCells - 1;
-    step.truncated = !step.terminated && t_ >= 20;
-  }
-  std::string name() const override { return "corridor"; }
   static Eigen::VectorXd oneHot(int cell) {
     Eigen::VectorXd v = Eigen::VectorXd::Zero(kCells);
     v[cell] = 1.0;
     return v;
   }
 
- private:
+ protected:
+  // Moves one cell (action 0 or 1) and counts the step.
+  void move(const Eigen::VectorXd& action) {
+    if (action.size() != 1 || !(action[0] == 0.0 || action[0] == 1.0)) {
+      throw std::invalid_argument(name() + ": action must be 0 or 1");
+    }
+    cell_ += action[0] == 1.0 ? 1 : -1;
+    ++t_;
+  }
   void fill(envs::Step& step, double reward) const {
     step.observation = oneHot(cell_);
     step.reward = reward;
@@ -96,45 +91,29 @@ class CorridorEnv : public envs::Env {
   int t_ = 0;
 };
 
-// Five cells in a row, start in the middle; actions 0 left, 1 right (the walls hold); reward 1 in
-// the right-most cell; always 10 steps (truncated). Observation: one-hot cell, as CorridorEnv's.
-// Episodes of a fixed length end exactly at an iteration boundary (the resume tests need that).
-class LineWalkEnv : public envs::Env {
+// Corridor: cell 0 ends the episode with +0.5, cell 4 with +1 (r_max = 1); 20 steps at most.
+class CorridorEnv : public CellRowEnv {
  public:
-  static constexpr int kCells = 5;
-  envs::Space observationSpace() const override {
-    return envs::Space::box(Eigen::VectorXd::Zero(kCells), Eigen::VectorXd::Ones(kCells));
-  }
-  envs::Space actionSpace() const override { return envs::Space::discrete(2); }
-  std::vector<std::string> metricNames() const override { return {"cell"}; }
-  int numDiscreteStates() const override { return kCells; }
-  void reset(Rng&, envs::Step& step) override {
-    cell_ = 2;
-    t_ = 0;
-    fill(step, 0.0);
-  }
   void step(const Eigen::VectorXd& action, envs::Step& step) override {
-    if (action.size() != 1 || !(action[0] == 0.0 || action[0] == 1.0)) {
-      throw std::invalid_argument("LineWalkEnv: action must be 0 or 1");
-    }
-    cell_ = std::clamp(cell_ + (action[0] == 1.0 ? 1 : -1), 0, kCells - 1);
-    ++t_;
+    move(action);
+    fill(step, cell_ == 0 ? 0.5 : (cell_ == kCells - 1 ? 1.0 : 0.0));
+    step.terminated = cell_ == 0 || cell_ == kCells - 1;
+    step.truncated = !step.terminated && t_ >= 20;
+  }
+  std::string name() const override { return "corridor"; }
+};
+
+// Line walk: the walls hold, reward 1 in the right-most cell, always 10 steps (truncated).
+// Episodes of a fixed length end exactly at an iteration boundary (the resume tests need that).
+class LineWalkEnv : public CellRowEnv {
+ public:
+  void step(const Eigen::VectorXd& action, envs::Step& step) override {
+    move(action);
+    cell_ = std::clamp(cell_, 0, kCells - 1);
     fill(step, cell_ == kCells - 1 ? 1.0 : 0.0);
     step.truncated = t_ >= 10;
   }
   std::string name() const override { return "line_walk"; }
-
- private:
-  void fill(envs::Step& step, double reward) const {
-    step.observation = Eigen::VectorXd::Zero(kCells);
-    step.observation[cell_] = 1.0;
-    step.reward = reward;
-    step.terminated = step.truncated = step.diverged = false;
-    step.discrete_state = cell_;
-    step.metrics.assign(1, cell_);
-  }
-  int cell_ = 2;
-  int t_ = 0;
 };
 
 // Four TargetReach episodes from x0 in {-0.9, -0.4, 0.1, 0.9} that move towards the target at

@@ -163,6 +163,10 @@ class ActorCritic {
   void addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad, LossReport& report,
                     double& total) const;
   void addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, LossReport& report, double& total) const;
+  // Actor outputs for `inputs` (into cache) and log pi(actions) under log_std; returns the outputs.
+  const Mat& actorLogProbs(const Eigen::Ref<const Mat>& inputs, const Eigen::Ref<const Mat>& actions,
+                           const Eigen::Ref<const Vec>& log_std, nn::MlpCache<Scalar>& cache,
+                           Row& log_probs) const;
   template <typename>
   friend class ActorCritic;
   envs::Space observation_space_;

@@ -66,7 +66,7 @@ class Algorithm : public UpdateTerms {
 
  protected:
   AlgorithmContext context_;
-  std::unique_ptr<ConstraintEstimator> reporting_estimator_;
+  ConstraintEstimator reporting_estimator_;
 };
 
 struct AlgorithmEntry {

@@ -74,7 +74,7 @@ class RcbcAlgorithm : public Algorithm {
   double drawAlpha(Rng& rng) const;  // alpha-conditioned: an entry of the list, or uniform in its range
   const RcbcConfig& config_;
   std::unique_ptr<Policy> old_policy_;  // model correction: the frozen checkpoint
-  std::unique_ptr<ConstraintEstimator> estimator_;
+  ConstraintEstimator estimator_;
   std::unique_ptr<Multiplier> multiplier_;
   Eigen::VectorXf pair_lambda_;
   BcBatch<float> bc_;

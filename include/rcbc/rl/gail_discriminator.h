@@ -6,8 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "rcbc/nn/adam.h"
-#include "rcbc/nn/mlp.h"
+#include "rcbc/nn/trainable_mlp.h"
 #include "rcbc/rl/demonstration_inputs.h"
 #include "rcbc/rl/rollout_buffer.h"
 #include "rcbc/rl/trainer_config.h"
@@ -35,10 +34,7 @@ class GailDiscriminator {
   void features(const Policy& policy, const Eigen::Ref<const Eigen::MatrixXf>& inputs,
                 const Eigen::Ref<const Eigen::MatrixXf>& actions, Eigen::MatrixXf& out) const;
   GailConfig config_;
-  nn::Mlp<float> net_;
-  Eigen::VectorXf params_, grad_;
-  nn::Adam<float> adam_;
-  nn::MlpCache<float> cache_;
+  nn::TrainableMlp net_;
   Eigen::MatrixXf policy_features_, demo_features_, minibatch_, d_logits_;
   std::vector<int> order_;
 };

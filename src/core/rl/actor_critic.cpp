@@ -146,13 +146,21 @@ double ActorCritic<Scalar>::value(const Eigen::Ref<const Mat>& input) const {
 template <typename Scalar>
 void ActorCritic<Scalar>::logProbs(const Eigen::Ref<const Mat>& inputs, const Eigen::Ref<const Mat>& actions,
                                    Row& out) const {
-  const Mat& o = actor_.forward(parameters_.data(), inputs, actor_cache_);
-  out.resize(inputs.cols());
+  actorLogProbs(inputs, actions, logStd(), actor_cache_, out);
+}
+
+template <typename Scalar>
+const typename ActorCritic<Scalar>::Mat& ActorCritic<Scalar>::actorLogProbs(
+    const Eigen::Ref<const Mat>& inputs, const Eigen::Ref<const Mat>& actions,
+    const Eigen::Ref<const Vec>& log_std, nn::MlpCache<Scalar>& cache, Row& log_probs) const {
+  const Mat& out = actor_.forward(parameters_.data(), inputs, cache);
+  log_probs.resize(inputs.cols());
   if (discrete()) {
-    nn::Categorical<Scalar>::logProb(o, actions.row(0), out);
+    nn::Categorical<Scalar>::logProb(out, actions.row(0), log_probs);
   } else {
-    nn::DiagGaussian<Scalar>::logProb(o, logStd(), actions, out);
+    nn::DiagGaussian<Scalar>::logProb(out, log_std, actions, log_probs);
   }
+  return out;
 }
 
 template <typename Scalar>
@@ -175,20 +183,12 @@ template <typename Scalar>
 void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad,
                                          LossReport& report, double& total) const {
   const PpoBatch<Scalar>* ppo = &batch;
-  const Scalar* params = parameters_.data();
-  Scalar* g_actor = grad.data();
   Eigen::Map<Vec> g_log_std(grad.data() + actor_.numParameters(), discrete() ? 0 : action_space_.size);
   const auto log_std = logStd();
   const int n = ppo->size();
   const bool weighted = ppo->actor_weights.size() == n;
-  const Mat& out = actor_.forward(params, ppo->inputs, actor_cache_);
   Row& logp = row_a_;
-  logp.resize(n);
-  if (discrete()) {
-    nn::Categorical<Scalar>::logProb(out, ppo->actions.row(0), logp);
-  } else {
-    nn::DiagGaussian<Scalar>::logProb(out, log_std, ppo->actions, logp);
-  }
+  const Mat& out = actorLogProbs(ppo->inputs, ppo->actions, log_std, actor_cache_, logp);
   Row& d_logp = row_b_;
   d_logp.resize(n);
   const double eps = c.clip_range;
@@ -228,7 +228,7 @@ void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const Lo
     nn::DiagGaussian<Scalar>::logProbGradient(out, log_std, ppo->actions, d_logp, d_out_, g_log_std);
     g_log_std.array() -= static_cast<Scalar>(c.entropy_coef);
   }
-  actor_.backward(params, actor_cache_, d_out_, g_actor);
+  actor_.backward(parameters_.data(), actor_cache_, d_out_, grad.data());
 }
 
 // Value loss: the critic's gradient.
@@ -256,21 +256,13 @@ template <typename Scalar>
 void ActorCritic<Scalar>::addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, LossReport& report,
                                     double& total) const {
   const BcBatch<Scalar>* bc = &batch;
-  const Scalar* params = parameters_.data();
-  Scalar* g_actor = grad.data();
   Eigen::Map<Vec> g_log_std(grad.data() + actor_.numParameters(), discrete() ? 0 : action_space_.size);
   const auto log_std = logStd();
   const int m = bc->size();
   const bool weighted = bc->weights.size() == m;
-  const Mat& out = actor_.forward(params, bc->inputs, bc_cache_);
-  Row& logp = row_a_;
-  logp.resize(m);
   const Vec bc_log_std = log_std.array().max(static_cast<Scalar>(bc->min_log_std));
-  if (discrete()) {
-    nn::Categorical<Scalar>::logProb(out, bc->actions.row(0), logp);
-  } else {
-    nn::DiagGaussian<Scalar>::logProb(out, bc_log_std, bc->actions, logp);
-  }
+  Row& logp = row_a_;
+  const Mat& out = actorLogProbs(bc->inputs, bc->actions, bc_log_std, bc_cache_, logp);
   Row& d_logp = row_b_;
   d_logp.resize(m);
   double nll = 0.0, weighted_nll = 0.0;
@@ -310,7 +302,7 @@ void ActorCritic<Scalar>::addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, Los
       }
     }
   }
-  actor_.backward(params, bc_cache_, d_bc_out_, g_actor);
+  actor_.backward(parameters_.data(), bc_cache_, d_bc_out_, grad.data());
 }
 
 template <typename Scalar>

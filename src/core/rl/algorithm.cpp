@@ -12,7 +12,7 @@ Algorithm::Algorithm(const AlgorithmContext& context)
 Algorithm::~Algorithm() = default;
 
 void Algorithm::beforeUpdate(const Rollout& rollout, IterationStats& stats) {
-  const ConstraintReport report = reporting_estimator_->estimate(rollout, stats.alpha);
+  const ConstraintReport report = reporting_estimator_(rollout, stats.alpha);
   stats.threshold = report.threshold;
   stats.constraint = report.constraint;
 }

@@ -35,18 +35,18 @@ double constraintScale(const RcbcConfig& config, double threshold) {
   return scale > 1e-12 ? scale : 1.0;
 }
 
-ConstraintReport EpisodeReturnEstimator::estimate(const Rollout& rollout, double alpha) const {
-  ConstraintReport report = emptyReport(rollout, alpha * r_max_);
+ConstraintReport episodeReturnConstraint(const Rollout& rollout, double threshold, bool discounted) {
+  ConstraintReport report = emptyReport(rollout, threshold);
   if (!rollout.episodes.empty()) {
     double g = meanEpisodeReturn(rollout);
-    if (discounted_) {
+    if (discounted) {
       g = 0.0;
       for (const FinishedEpisode& e : rollout.episodes) g += e.discounted_return;
       g /= static_cast<double>(rollout.episodes.size());
     }
     report.constraint = g - report.threshold;
   }
-  const auto by_id = returnById(rollout, discounted_);
+  const auto by_id = returnById(rollout, discounted);
   for (int t = 0; t < rollout.size(); ++t) {
     const auto it = by_id.find(rollout.buffer.episode_ids[t]);
     if (it != by_id.end()) report.pair_constraint[t] = it->second - report.threshold;
@@ -54,8 +54,8 @@ ConstraintReport EpisodeReturnEstimator::estimate(const Rollout& rollout, double
   return report;
 }
 
-ConstraintReport CriticQEstimator::estimate(const Rollout& rollout, double alpha) const {
-  ConstraintReport report = emptyReport(rollout, alpha * r_max_);
+ConstraintReport criticQConstraint(const Rollout& rollout, double threshold) {
+  ConstraintReport report = emptyReport(rollout, threshold);
   double q_sum = 0.0;
   for (int t = 0; t < rollout.size(); ++t) {
     report.pair_constraint[t] = rollout.buffer.returns[t] - report.threshold;
@@ -65,13 +65,13 @@ ConstraintReport CriticQEstimator::estimate(const Rollout& rollout, double alpha
   return report;
 }
 
-ConstraintReport DeterministicReturnEstimator::estimate(const Rollout& rollout, double alpha) const {
-  ConstraintReport report = emptyReport(rollout, alpha * r_max_);
+ConstraintReport deterministicReturnConstraint(const Rollout& rollout, double threshold) {
+  ConstraintReport report = emptyReport(rollout, threshold);
   report.constraint = rollout.estimate_return - report.threshold;
   return report;
 }
 
-ConstraintReport CorrectionQEstimator::estimate(const Rollout& rollout, double alpha) const {
+ConstraintReport correctionQConstraint(const Rollout& rollout, double alpha) {
   ConstraintReport report = emptyReport(rollout, 0.0);
   const int steps = rollout.size();
   double c_sum = 0.0, q_old_sum = 0.0;
@@ -85,8 +85,8 @@ ConstraintReport CorrectionQEstimator::estimate(const Rollout& rollout, double a
   return report;
 }
 
-ConstraintReport CorrectionStartValueEstimator::estimate(const Rollout& rollout, double alpha) const {
-  ConstraintReport report = emptyReport(rollout, alpha * r_max_);
+ConstraintReport correctionStartValueConstraint(const Rollout& rollout, double alpha, double threshold) {
+  ConstraintReport report = emptyReport(rollout, threshold);
   auto by_id = returnById(rollout, true);
   std::unordered_map<long long, double> old_value;
   for (const FinishedEpisode& e : rollout.episodes) old_value[e.id] = e.old_start_value;
@@ -107,20 +107,21 @@ ConstraintReport CorrectionStartValueEstimator::estimate(const Rollout& rollout,
   return report;
 }
 
-ConstraintReport EpisodeAlphaEstimator::estimate(const Rollout& rollout, double alpha) const {
-  ConstraintReport report = emptyReport(rollout, alpha * r_max_);
+ConstraintReport episodeAlphaConstraint(const Rollout& rollout, double r_max, double threshold,
+                                        bool discounted) {
+  ConstraintReport report = emptyReport(rollout, threshold);
   double c_sum = 0.0, threshold_sum = 0.0;
   for (const FinishedEpisode& e : rollout.episodes) {
-    const double r_hat = e.alpha * r_max_;  // the episode's own threshold
-    const double g = discounted_ ? e.discounted_return : e.env_return;
+    const double r_hat = e.alpha * r_max;  // the episode's own threshold
+    const double g = discounted ? e.discounted_return : e.env_return;
     report.episode_constraint.push_back(g - r_hat);
     c_sum += g - r_hat;
     threshold_sum += r_hat;
   }
-  const auto by_id = returnById(rollout, discounted_);
+  const auto by_id = returnById(rollout, discounted);
   for (int t = 0; t < rollout.size(); ++t) {
     const auto it = by_id.find(rollout.buffer.episode_ids[t]);
-    if (it != by_id.end()) report.pair_constraint[t] = it->second - rollout.pair_alpha[t] * r_max_;
+    if (it != by_id.end()) report.pair_constraint[t] = it->second - rollout.pair_alpha[t] * r_max;
   }
   if (!rollout.episodes.empty()) {
     report.constraint = c_sum / rollout.episodes.size();
@@ -129,20 +130,36 @@ ConstraintReport EpisodeAlphaEstimator::estimate(const Rollout& rollout, double 
   return report;
 }
 
-std::unique_ptr<ConstraintEstimator> makeConstraintEstimator(const RcbcConfig& config, bool correcting) {
+ConstraintEstimator makeConstraintEstimator(const RcbcConfig& config, bool correcting) {
+  const double r_max = config.r_max;
   const bool discounted = config.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
-  if (!config.alpha_samples.empty()) return std::make_unique<EpisodeAlphaEstimator>(config.r_max, discounted);
-  if (correcting && discounted) return std::make_unique<CorrectionStartValueEstimator>(config.r_max);
-  if (correcting) return std::make_unique<CorrectionQEstimator>();
-  if (config.estimate == ConstraintEstimate::DeterministicReturn)
-    return std::make_unique<DeterministicReturnEstimator>(config.r_max);
+  if (!config.alpha_samples.empty()) {
+    return [r_max, discounted](const Rollout& r, double alpha) {
+      return episodeAlphaConstraint(r, r_max, alpha * r_max, discounted);
+    };
+  }
+  if (correcting && discounted) {
+    return [r_max](const Rollout& r, double alpha) {
+      return correctionStartValueConstraint(r, alpha, alpha * r_max);
+    };
+  }
+  if (correcting) return correctionQConstraint;
+  if (config.estimate == ConstraintEstimate::DeterministicReturn) {
+    return
+        [r_max](const Rollout& r, double alpha) { return deterministicReturnConstraint(r, alpha * r_max); };
+  }
   return makeReportingEstimator(config);
 }
 
-std::unique_ptr<ConstraintEstimator> makeReportingEstimator(const RcbcConfig& config) {
-  if (config.estimate == ConstraintEstimate::CriticQ) return std::make_unique<CriticQEstimator>(config.r_max);
-  return std::make_unique<EpisodeReturnEstimator>(
-      config.r_max, config.estimate == ConstraintEstimate::DiscountedEpisodeReturn);
+ConstraintEstimator makeReportingEstimator(const RcbcConfig& config) {
+  const double r_max = config.r_max;
+  if (config.estimate == ConstraintEstimate::CriticQ) {
+    return [r_max](const Rollout& r, double alpha) { return criticQConstraint(r, alpha * r_max); };
+  }
+  const bool discounted = config.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
+  return [r_max, discounted](const Rollout& r, double alpha) {
+    return episodeReturnConstraint(r, alpha * r_max, discounted);
+  };
 }
 
 }  // namespace rcbc::rl

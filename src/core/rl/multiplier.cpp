@@ -5,21 +5,14 @@
 #include <stdexcept>
 #include <string>
 
-#include "rcbc/nn/adam.h"
 #include "rcbc/nn/checkpoint.h"
-#include "rcbc/nn/mlp.h"
+#include "rcbc/nn/logistic.h"
+#include "rcbc/nn/trainable_mlp.h"
 #include "rcbc/rl/trainer.h"
 
 namespace rcbc::rl {
 
 namespace {
-
-double softplus(double z) { return z > 0 ? z + std::log1p(std::exp(-z)) : std::log1p(std::exp(z)); }
-double sigmoid(double z) {
-  if (z >= 0) return 1.0 / (1.0 + std::exp(-z));
-  const double e = std::exp(z);
-  return e / (1.0 + e);
-}
 
 // A multiplier table saved under "multiplier/" (loaded only when the sizes match, so a
 // checkpoint of another multiplier layout leaves the initial values).
@@ -137,16 +130,12 @@ class NetworkMultiplier : public Multiplier {
     std::vector<int> sizes{observation_size};
     sizes.insert(sizes.end(), config.multiplier_hidden.begin(), config.multiplier_hidden.end());
     sizes.push_back(1);
-    net_ = nn::Mlp<float>(sizes, nn::Activation::Tanh);
-    params_.resize(net_.numParameters());
     Rng init_rng(deriveSeed(seed, 6));
-    net_.initialize(params_.data(), init_rng, std::sqrt(2.0), 0.01);
+    net_ = nn::TrainableMlp(sizes, init_rng, 0.01, config.multiplier_learning_rate);
     // Output bias = softplus^-1(initial), so lambda(s) starts near the initial value everywhere.
     const double initial = std::max(1e-3, config.lagrange.initial);
-    params_[params_.size() - 1] = static_cast<float>(initial + std::log(-std::expm1(-initial)));
-    nn::AdamConfig adam_config;
-    adam_config.learning_rate = config.multiplier_learning_rate;
-    adam_ = nn::Adam<float>(net_.numParameters(), adam_config);
+    Eigen::VectorXf& params = net_.parameters();
+    params[params.size() - 1] = static_cast<float>(initial + std::log(-std::expm1(-initial)));
   }
   // Minimises mean_t lambda(s_t) * C_t / scale over the pairs with an estimate.
   void update(const Rollout& rollout, const ConstraintReport& report) override {
@@ -161,14 +150,12 @@ class NetworkMultiplier : public Multiplier {
       inputs.col(k) = rollout.buffer.inputs.col(pairs[k]).head(observation_size_);
     Eigen::MatrixXf dz(1, pairs.size());
     for (int epoch = 0; epoch < config_.multiplier_epochs; ++epoch) {
-      const auto& z = net_.forward(params_.data(), inputs, cache_);
+      const auto& z = net_.forward(inputs);
       for (std::size_t k = 0; k < pairs.size(); ++k) {
-        dz(0, k) =
-            static_cast<float>(sigmoid(z(0, k)) * report.pair_constraint[pairs[k]] / (scale * pairs.size()));
+        dz(0, k) = static_cast<float>(nn::sigmoid(z(0, k)) * report.pair_constraint[pairs[k]] /
+                                      (scale * pairs.size()));
       }
-      grad_.setZero(net_.numParameters());
-      net_.backward(params_.data(), cache_, dz, grad_.data());
-      adam_.step(params_, grad_);
+      net_.step(dz);
     }
   }
   void pairValues(const Rollout& rollout, Eigen::VectorXf& out) override {
@@ -180,38 +167,20 @@ class NetworkMultiplier : public Multiplier {
   }
   float demoValue(int j, double) const override { return demo_values_[j]; }
   double valueAt(const Eigen::Ref<const Eigen::MatrixXf>& rows, int, double) const override {
-    const auto& z = net_.forward(params_.data(), rows, cache_);
-    return softplus(z(0, 0));
+    return nn::softplus(net_.forward(rows)(0, 0));
   }
-  void save(nn::Checkpoint& checkpoint) const override {
-    checkpoint.addTensor("lambda_network/parameters", params_);
-    checkpoint.addTensor("lambda_network/adam/m", adam_.firstMoment());
-    checkpoint.addTensor("lambda_network/adam/v", adam_.secondMoment());
-    checkpoint.addScalar("lambda_network/adam/t", static_cast<double>(adam_.stepCount()));
-  }
-  void load(const nn::Checkpoint& checkpoint) override {
-    const auto n = params_.size();
-    if (checkpoint.hasTensor("lambda_network/parameters"))
-      params_ = checkpoint.tensor("lambda_network/parameters", n, 1).matrix().cast<float>();
-    if (checkpoint.hasTensor("lambda_network/adam/m")) {
-      adam_.setState(static_cast<long long>(checkpoint.scalar("lambda_network/adam/t")),
-                     checkpoint.tensor("lambda_network/adam/m", n, 1).matrix().cast<float>(),
-                     checkpoint.tensor("lambda_network/adam/v", n, 1).matrix().cast<float>());
-    }
-  }
+  void save(nn::Checkpoint& checkpoint) const override { net_.save(checkpoint, "lambda_network/"); }
+  void load(const nn::Checkpoint& checkpoint) override { net_.load(checkpoint, "lambda_network/"); }
 
  private:
   void evaluate(const Eigen::MatrixXf& rows, Eigen::VectorXf& out) const {
-    const auto& z = net_.forward(params_.data(), rows, cache_);
+    const auto& z = net_.forward(rows);
     out.resize(rows.cols());
-    for (Eigen::Index t = 0; t < rows.cols(); ++t) out[t] = static_cast<float>(softplus(z(0, t)));
+    for (Eigen::Index t = 0; t < rows.cols(); ++t) out[t] = static_cast<float>(nn::softplus(z(0, t)));
   }
   RcbcConfig config_;
   int observation_size_;
-  nn::Mlp<float> net_;
-  Eigen::VectorXf params_, grad_;
-  nn::Adam<float> adam_;
-  mutable nn::MlpCache<float> cache_;
+  nn::TrainableMlp net_;
   Eigen::VectorXf demo_values_;
 };
 

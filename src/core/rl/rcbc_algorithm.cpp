@@ -99,7 +99,7 @@ void RcbcAlgorithm::afterCollection(Rollout& rollout, IterationStats& stats) {
 
 // The multiplier moves once per iteration, before the policy update, so the update already uses it.
 void RcbcAlgorithm::beforeUpdate(const Rollout& rollout, IterationStats& stats) {
-  const ConstraintReport report = estimator_->estimate(rollout, stats.alpha);
+  const ConstraintReport report = estimator_(rollout, stats.alpha);
   stats.threshold = report.threshold;
   stats.constraint = report.constraint;
   multiplier_->update(rollout, report);
