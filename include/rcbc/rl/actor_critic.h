@@ -158,9 +158,9 @@ class ActorCritic {
 
  private:
   // The terms of lossAndGradient(), each adding its loss to `total` and its gradient to `grad`.
-  void addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad, LossReport& report,
+  void addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad, LossReport& report,
                       double& total) const;
-  void addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad, LossReport& report,
+  void addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad, LossReport& report,
                     double& total) const;
   void addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, LossReport& report, double& total) const;
   // Actor outputs for `inputs` (into cache) and log pi(actions) under log_std; returns the outputs.

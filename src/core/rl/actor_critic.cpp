@@ -165,13 +165,13 @@ const typename ActorCritic<Scalar>::Mat& ActorCritic<Scalar>::actorLogProbs(
 
 template <typename Scalar>
 LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, const BcBatch<Scalar>* bc,
-                                                const LossCoefficients& c, Vec& grad) const {
+                                                const LossCoefficients& coefficients, Vec& grad) const {
   grad.setZero(numParameters());
   LossReport report;
   double total = 0.0;  // accumulated term by term, in this order
   if (ppo != nullptr && ppo->size() > 0) {
-    addPolicyTerms(*ppo, c, grad, report, total);
-    addValueTerm(*ppo, c, grad, report, total);
+    addPolicyTerms(*ppo, coefficients, grad, report, total);
+    addValueTerm(*ppo, coefficients, grad, report, total);
   }
   if (bc != nullptr && bc->size() > 0) addBcTerm(*bc, grad, report, total);
   report.total = total;
@@ -180,7 +180,7 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
 
 // Clipped surrogate (weighted per pair) and entropy bonus: gradients of the actor and log-std.
 template <typename Scalar>
-void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad,
+void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad,
                                          LossReport& report, double& total) const {
   const PpoBatch<Scalar>* ppo = &batch;
   Eigen::Map<Vec> g_log_std(grad.data() + actor_.numParameters(), discrete() ? 0 : action_space_.size);
@@ -191,7 +191,7 @@ void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const Lo
   const Mat& out = actorLogProbs(ppo->inputs, ppo->actions, log_std, actor_cache_, logp);
   Row& d_logp = row_b_;
   d_logp.resize(n);
-  const double eps = c.clip_range;
+  const double eps = coefficients.clip_range;
   double policy_loss = 0.0, weighted_loss = 0.0, kl = 0.0, clipped = 0.0;
   for (int j = 0; j < n; ++j) {
     const double log_ratio = static_cast<double>(logp[j]) - static_cast<double>(ppo->old_log_probs[j]);
@@ -218,22 +218,22 @@ void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const Lo
     ent.resize(n);
     nn::Categorical<Scalar>::entropy(out, ent);
     report.entropy = static_cast<double>(ent.sum()) / n;
-    total -= c.entropy_coef * report.entropy;
+    total -= coefficients.entropy_coef * report.entropy;
     Row& d_ent = row_d_;
-    d_ent.setConstant(n, static_cast<Scalar>(-c.entropy_coef / n));
+    d_ent.setConstant(n, static_cast<Scalar>(-coefficients.entropy_coef / n));
     nn::Categorical<Scalar>::gradient(out, ppo->actions.row(0), d_logp, d_ent, d_out_);
   } else {
     report.entropy = static_cast<double>(nn::DiagGaussian<Scalar>::entropy(log_std));
-    total -= c.entropy_coef * report.entropy;
+    total -= coefficients.entropy_coef * report.entropy;
     nn::DiagGaussian<Scalar>::logProbGradient(out, log_std, ppo->actions, d_logp, d_out_, g_log_std);
-    g_log_std.array() -= static_cast<Scalar>(c.entropy_coef);
+    g_log_std.array() -= static_cast<Scalar>(coefficients.entropy_coef);
   }
   actor_.backward(parameters_.data(), actor_cache_, d_out_, grad.data());
 }
 
 // Value loss: the critic's gradient.
 template <typename Scalar>
-void ActorCritic<Scalar>::addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& c, Vec& grad,
+void ActorCritic<Scalar>::addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad,
                                        LossReport& report, double& total) const {
   const PpoBatch<Scalar>* ppo = &batch;
   const int n = ppo->size();
@@ -244,10 +244,10 @@ void ActorCritic<Scalar>::addValueTerm(const PpoBatch<Scalar>& batch, const Loss
   for (int j = 0; j < n; ++j) {
     const double diff = static_cast<double>(v(0, j)) - static_cast<double>(ppo->returns[j]);
     value_loss += diff * diff;
-    d_value_(0, j) = static_cast<Scalar>(2.0 * c.value_coef * diff / n);
+    d_value_(0, j) = static_cast<Scalar>(2.0 * coefficients.value_coef * diff / n);
   }
   report.value_loss = value_loss / n;
-  total += c.value_coef * report.value_loss;
+  total += coefficients.value_coef * report.value_loss;
   critic_.backward(params + critic_offset_, critic_cache_, d_value_, grad.data() + critic_offset_);
 }
 
@@ -258,13 +258,13 @@ void ActorCritic<Scalar>::addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, Los
   const BcBatch<Scalar>* bc = &batch;
   Eigen::Map<Vec> g_log_std(grad.data() + actor_.numParameters(), discrete() ? 0 : action_space_.size);
   const auto log_std = logStd();
-  const int m = bc->size();
-  const bool weighted = bc->weights.size() == m;
+  const int pairs = bc->size();
+  const bool weighted = bc->weights.size() == pairs;
   const Vec bc_log_std = log_std.array().max(static_cast<Scalar>(bc->min_log_std));
   Row& logp = row_a_;
   const Mat& out = actorLogProbs(bc->inputs, bc->actions, bc_log_std, bc_cache_, logp);
   Row& d_logp = row_b_;
-  d_logp.resize(m);
+  d_logp.resize(pairs);
   double nll = 0.0, weighted_nll = 0.0;
   int trimmed = 0;
   const bool trimming = bc->trim > 0.0 && !discrete();
@@ -272,7 +272,7 @@ void ActorCritic<Scalar>::addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, Los
   const Eigen::ArrayXd trim_distance =
       trimming ? Eigen::ArrayXd(bc->trim * bc_log_std.template cast<double>().array().exp())
                : Eigen::ArrayXd();
-  for (int j = 0; j < m; ++j) {
+  for (int j = 0; j < pairs; ++j) {
     double w = weighted ? static_cast<double>(bc->weights[j]) : 1.0;
     if (trimming) {
       for (Eigen::Index i = 0; i < out.rows(); ++i) {
@@ -285,13 +285,13 @@ void ActorCritic<Scalar>::addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, Los
     }
     nll -= logp[j];
     weighted_nll -= w * logp[j];
-    d_logp[j] = static_cast<Scalar>(-w / m);
+    d_logp[j] = static_cast<Scalar>(-w / pairs);
   }
-  report.bc_nll = nll / m;
-  report.bc_trimmed = static_cast<double>(trimmed) / m;
-  total += weighted_nll / m;
+  report.bc_nll = nll / pairs;
+  report.bc_trimmed = static_cast<double>(trimmed) / pairs;
+  total += weighted_nll / pairs;
   if (discrete()) {
-    row_d_.setZero(m);
+    row_d_.setZero(pairs);
     nn::Categorical<Scalar>::gradient(out, bc->actions.row(0), d_logp, row_d_, d_bc_out_);
   } else {
     Vec g_bc_log_std = Vec::Zero(log_std.size());
