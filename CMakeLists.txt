@@ -137,7 +137,7 @@ if(RCBC_CORE_ONLY OR CATKIN_ENABLE_TESTING)
 
   file(GLOB RCBC_BENCHES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/bench/*.cpp)
   if(RCBC_CORE_ONLY)
-    # test/bench/ros_*.cpp (and policy_latency.cpp, the name issue 5 gives it) talk to a
+    # test/bench/ros_*.cpp (and policy_latency.cpp) talk to a
     # roscore: catkin builds only.
     list(FILTER RCBC_BENCHES EXCLUDE REGEX "/(ros_[^/]*|policy_latency)\\.cpp$")
   endif()

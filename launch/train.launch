@@ -5,7 +5,7 @@
        roslaunch rcbc train.launch config:=gridworld                (Grid-World, config/train_gridworld.yaml)
        roslaunch rcbc train.launch config:=inverted_pendulum alpha:=0.9 iterations:=20
        roslaunch rcbc train.launch alpha_samples:="[0.2, 0.4, 0.6, 0.8, 1.0]" run_name:=rcbc_conditioned
-                                                                    (one alpha-conditioned policy, issue 6)
+                                                                    (one alpha-conditioned policy for every alpha)
        rosservice call /trainer/set_alpha 0.5                       (while it trains)
        rostopic echo /trainer/status
      Ctrl-C finishes the iteration, saves a checkpoint and exits. -->

@@ -10,7 +10,7 @@
 #   common: trainer options shared by every method (see rcbc/rl/trainer_options.h),
 #   methods: [{name, <trainer options>, pretrained: <method whose checkpoint it corrects>,
 #              iterations: <this method's own budget>}]
-#   evaluation.alphas (issue 6): frontier.csv, an alpha-conditioned policy evaluated at each
+#   evaluation.alphas: frontier.csv, an alpha-conditioned policy evaluated at each
 #   alpha and a fixed-alpha RCBC policy at its own (scripts/plot_frontier).
 name: gridworld
 env: {name: gridworld, layout: config/gridworld/two_doors.txt}

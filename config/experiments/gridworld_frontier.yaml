@@ -1,4 +1,4 @@
-# Issue 6 on Grid-World: ONE alpha-conditioned RCBC policy against the three fixed-alpha ones
+# The alpha frontier on Grid-World: ONE alpha-conditioned RCBC policy against the three fixed-alpha ones
 # of Figure 2 (alpha 0.4: the demonstration to +50; 0.6 and 0.8: the lower door to +100).
 #   rosrun rcbc rcbc_experiment config/experiments/gridworld_frontier.yaml
 #   scripts/plot_frontier results/gridworld_frontier --gridworld --check

@@ -1,4 +1,4 @@
-# Issue 6 on InvertedPendulum: ONE alpha-conditioned RCBC policy against five fixed-alpha ones,
+# The alpha frontier on InvertedPendulum: ONE alpha-conditioned RCBC policy against five fixed-alpha ones,
 # alpha in {0.2, 0.4, 0.6, 0.8, 1.0} (R_hat = alpha * 1000), clean demonstration.
 #   rosrun rcbc rcbc_experiment config/experiments/inverted_pendulum_frontier.yaml
 #   scripts/plot_results --frontier results/inverted_pendulum_frontier

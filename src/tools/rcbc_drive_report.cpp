@@ -11,7 +11,7 @@
 //       [--sample-rate 50] [--deadband 0.01] [--title TEXT] [--note TEXT] [--check]
 //       expert=expert.bag ppo=ppo.bag constrain2=constrain2.bag rcbc=rcbc.bag
 //
-// The check of the targets (issue 5) needs drives named expert, ppo and rcbc: RCBC's steering
+// The check of the targets needs drives named expert, ppo and rcbc: RCBC's steering
 // at least 3x smoother than PPO's by mean |delta steer| and by Sm, at least 3x fewer sign changes
 // per second, its average speed >= the expert's and >= 85 % of PPO's, its episode return >=
 // R_hat (--threshold), and both PPO and RCBC complete the lap. --check: exit status 1 when one
@@ -294,7 +294,7 @@ void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& t
   if (!targets.empty()) {
     int failed = 0;
     for (const auto& t : targets) failed += t.pass ? 0 : 1;
-    md << "## Check of the targets (issue 5): " << (targets.size() - failed) << " of " << targets.size()
+    md << "## Check of the targets: " << (targets.size() - failed) << " of " << targets.size()
        << " met\n\n| target | measured | |\n|---|---|---|\n";
     for (const auto& t : targets)
       md << "| " << t.what << " | " << t.detail << " | " << (t.pass ? "met" : "**MISSED**") << " |\n";

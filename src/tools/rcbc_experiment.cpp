@@ -68,7 +68,7 @@ struct Experiment {
   int eval_every = 0;  // > 0: deterministic evaluation every N iterations (CSV columns eval_*)
   int eval_episodes = 1;
   int eval_max_steps = 0;
-  // Frontier (issue 6): after training, an alpha-conditioned policy is evaluated at each of
+  // Frontier: after training, an alpha-conditioned policy is evaluated at each of
   // these alphas, a fixed-alpha RCBC policy at its own; one row each in frontier.csv.
   std::vector<double> eval_alphas;
 };

@@ -1,4 +1,4 @@
-// rostest (issue 6): on a running car, /policy/set_alpha with an alpha-conditioned checkpoint
+// rostest: on a running car, /policy/set_alpha with an alpha-conditioned checkpoint
 // changes policy_node's commands from the next vehicle/state on. Every command is matched to
 // the state it answers (same stamp) and recomputed here with the same checkpoint at the old
 // and at the new alpha, so the test sees which alpha produced it.
