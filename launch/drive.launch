@@ -12,7 +12,8 @@
   <arg name="laps" default="1" doc="race length in laps"/>
   <arg name="headless" default="true" doc="true: console mode, no display; false: TORCS window (needs DISPLAY)"/>
   <arg name="port" default="3001" doc="SCR UDP port; 0: any free port"/>
-  <arg name="real_time_factor" default="0.0" doc="cap on simulated/wall speed: 1 = real time (to watch), 0 = as fast as possible"/>
+  <arg name="real_time_factor" default="1.0" doc="cap on simulated/wall speed: 1 = real time (to watch), 0 = as fast as possible"/>
+  <arg name="sync_command_wait" default="0.2" doc="s (wall): how long the bridge waits for the policy's answer to each state; long enough that a busy machine does not make the policy act a tick late, so the drive does not depend on the load (late answers are counted on /diagnostics)"/>
   <arg name="exit_at_race_end" default="true" doc="true: end the launch when the race ends"/>
   <arg name="respawn" default="true" doc="restart policy_node (and the bridge, unless exit_at_race_end) when it dies while roscore lives; after roscore itself went away (exit status 3) restart the whole launch"/>
 
@@ -22,6 +23,7 @@
     <arg name="headless" value="$(arg headless)"/>
     <arg name="port" value="$(arg port)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="sync_command_wait" value="$(arg sync_command_wait)"/>
     <arg name="exit_at_race_end" value="$(arg exit_at_race_end)"/>
     <arg name="wait_for_subscribers" value="1"/>  <!-- the race starts once the policy listens -->
     <arg name="respawn" value="$(arg respawn)"/>
@@ -29,7 +31,8 @@
 
   <!-- Respawned, not required: while it is gone the bridge's watchdog brakes the car, and a
        restarted policy_node picks up driving (a bad checkpoint makes it exit again, once a second). -->
-  <node pkg="rcbc" type="policy_node" name="policy" output="screen" respawn="$(arg respawn)" respawn_delay="1">
+  <node pkg="rcbc" type="policy_node" name="policy" output="screen" respawn="$(arg respawn)" respawn_delay="1"
+        clear_params="true">
     <rosparam command="load" file="$(find rcbc)/config/policy.yaml"/>
     <param name="package_dir" value="$(find rcbc)"/>
     <param name="policy" value="$(arg policy)"/>

@@ -29,8 +29,8 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="exit_at_race_end" value="true"/>
     <arg name="wait_for_subscribers" value="2"/>  <!-- the driver and the recorder -->
+    <arg name="sync_command_wait" value="$(arg sync_command_wait)"/>
   </include>
-  <param name="torcs_bridge/sync_command_wait" type="double" value="$(arg sync_command_wait)"/>
 
   <!-- clear_params: an ~alpha left on the parameter server by an earlier drive (alpha:=...) must not reach
        the next one under the same roscore -->
@@ -42,7 +42,7 @@
     <param name="checkpoint_topic" value=""/>  <!-- drive this checkpoint only -->
     <param if="$(eval alpha != '')" name="alpha" type="double" value="$(arg alpha)"/>
   </node>
-  <node if="$(eval driver == 'expert')" pkg="rcbc" type="expert_driver_node" name="expert_driver" output="screen">
+  <node if="$(eval driver == 'expert')" pkg="rcbc" type="expert_driver_node" name="expert_driver" output="screen" clear_params="true">
     <rosparam command="load" file="$(arg expert_config)"/>
   </node>
   <node unless="$(eval driver in ('policy', 'expert'))" pkg="rcbc" type="driver_arg_must_be_policy_or_expert" name="bad_driver_arg"/>

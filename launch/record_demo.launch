@@ -30,10 +30,10 @@
   <!-- The expert is stateless: respawned when it dies while roscore lives. The teleop is not
        (q quits it on purpose). -->
   <node if="$(eval driver == 'expert')" pkg="rcbc" type="expert_driver_node" name="expert_driver" output="screen"
-        respawn="true" respawn_delay="1">
+        respawn="true" respawn_delay="1" clear_params="true">
     <rosparam command="load" file="$(find rcbc)/config/expert_driver.yaml"/>
   </node>
-  <node if="$(eval driver == 'teleop')" pkg="rcbc" type="keyboard_teleop_node" name="keyboard_teleop" output="screen"/>
+  <node if="$(eval driver == 'teleop')" pkg="rcbc" type="keyboard_teleop_node" name="keyboard_teleop" output="screen" clear_params="true"/>
   <node unless="$(eval driver in ('expert', 'teleop'))" pkg="rcbc" type="driver_arg_must_be_expert_or_teleop" name="bad_driver_arg"/>
 
   <arg name="compression_flag" value="$(eval '' if compression == 'none' else '--' + compression)"/>

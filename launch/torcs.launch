@@ -12,12 +12,13 @@
   <arg name="real_time_factor" default="0.0" doc="cap on simulated/wall speed: 1 = real time (people driving), 0 = as fast as possible"/>
   <arg name="exit_at_race_end" default="false" doc="true: stop the bridge (and this launch) when the race ends"/>
   <arg name="wait_for_subscribers" default="0" doc="hold the race start until vehicle/state has this many subscribers"/>
+  <arg name="sync_command_wait" default="" doc="s (wall): how long the bridge waits for the command answering each state; empty: config/torcs_bridge.yaml's (0.02)"/>
   <arg name="use_sim_time" default="true" doc="nodes follow the simulated /clock the bridge publishes"/>
   <arg name="respawn" default="true" doc="restart the bridge when it dies while roscore lives; ignored with exit_at_race_end (then the bridge is required). When roscore goes away the bridge brakes the car and exits with status 3: restart the whole launch (a new roscore has none of these parameters)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <node pkg="rcbc" type="torcs_bridge_node" name="torcs_bridge" output="screen" required="$(arg exit_at_race_end)"
-        respawn="$(eval respawn and not exit_at_race_end)" respawn_delay="1">
+        respawn="$(eval respawn and not exit_at_race_end)" respawn_delay="1" clear_params="true">
     <rosparam command="load" file="$(find rcbc)/config/torcs_bridge.yaml"/>
     <param name="track" value="$(arg track)"/>
     <param name="track_category" value="$(arg track_category)"/>
@@ -29,5 +30,6 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="exit_at_race_end" value="$(arg exit_at_race_end)"/>
     <param name="wait_for_subscribers" value="$(arg wait_for_subscribers)"/>
+    <param if="$(eval sync_command_wait != '')" name="sync_command_wait" type="double" value="$(arg sync_command_wait)"/>
   </node>
 </launch>

@@ -18,7 +18,10 @@
   <arg name="alpha" default="" doc="reward threshold ratio alpha (threshold = alpha x R_max); empty: the config's trainer/rcbc/alpha"/>
   <arg name="iterations" default="" doc="training iterations (0: until Ctrl-C); empty: the config's"/>
   <arg name="seed" default="" doc="random seed; empty: the config's trainer/seed"/>
-  <arg name="demonstrations" default="" doc="demonstration bag path or glob (relative to the package or absolute); empty: the config's list"/>
+  <arg name="demonstrations" default="" doc="demonstration bag path or glob (relative to the package or absolute), or a YAML list of them such as [a.bag, b.bag]; empty: the config's list"/>
+  <arg name="state_topic" default="" doc="env torcs: topic of the vehicle states in the bags; empty: the config's (vehicle/state)"/>
+  <arg name="command_topic" default="" doc="env torcs: topic of the vehicle commands in the bags; empty: the config's (vehicle/command)"/>
+  <arg name="pairing_clock" default="" doc="env torcs: header (pair states and commands by their stamps) or receive (by the time the bag received them, for a bag recorded on mixed clocks; less exact); empty: the config's (header)"/>
   <arg name="output" default="$(env HOME)/rcbc_runs" doc="directory for checkpoints and the CSV log"/>
   <arg name="run_name" default="" doc="file name stem of checkpoints and log; empty: algorithm_env"/>
   <arg name="checkpoint_every" default="" doc="iterations between checkpoints (0: only at the end); empty: the config's"/>
@@ -28,7 +31,9 @@
   <arg name="alpha_max" default="" doc="largest alpha ~set_alpha accepts; empty: the config's"/>
   <arg name="alpha_samples" default="" doc="alpha-conditioned RCBC: a YAML list of alphas, e.g. [0.2, 0.4, 0.6, 0.8, 1.0]; each episode draws one, the policy takes it as an input, each has its own multiplier against alpha x R_max (sets trainer/rcbc/alpha_samples and trainer/policy/alpha_conditioned true); empty: one fixed alpha"/>
 
-  <node pkg="rcbc" type="trainer_node" name="$(arg name)" output="screen" required="true">
+  <!-- clear_params: this launch's configuration only; nothing an earlier launch on the same roscore
+       set (a TORCS env_options/max_laps, an init_checkpoint, alpha_samples) carries over. -->
+  <node pkg="rcbc" type="trainer_node" name="$(arg name)" output="screen" required="true" clear_params="true">
     <rosparam command="load" file="$(find rcbc)/config/train_$(arg config).yaml"/>
     <param name="package_dir" value="$(find rcbc)"/>
     <param name="checkpoint_dir" value="$(arg output)"/>
@@ -39,7 +44,11 @@
     <param if="$(eval alpha != '')" name="trainer/rcbc/alpha" type="double" value="$(arg alpha)"/>
     <param if="$(eval iterations != '')" name="iterations" type="int" value="$(arg iterations)"/>
     <param if="$(eval seed != '')" name="trainer/seed" type="int" value="$(arg seed)"/>
-    <param if="$(eval demonstrations != '')" name="demonstrations" type="str" value="$(arg demonstrations)"/>
+    <param if="$(eval demonstrations != '' and not demonstrations.lstrip().startswith('['))" name="demonstrations" type="str" value="$(arg demonstrations)"/>
+    <rosparam if="$(eval demonstrations.lstrip().startswith('['))" param="demonstrations" subst_value="true">$(arg demonstrations)</rosparam>
+    <param if="$(eval state_topic != '')" name="state_topic" type="str" value="$(arg state_topic)"/>
+    <param if="$(eval command_topic != '')" name="command_topic" type="str" value="$(arg command_topic)"/>
+    <param if="$(eval pairing_clock != '')" name="pairing_clock" type="str" value="$(arg pairing_clock)"/>
     <param if="$(eval run_name != '')" name="run_name" value="$(arg run_name)"/>
     <param if="$(eval checkpoint_every != '')" name="checkpoint_every" type="int" value="$(arg checkpoint_every)"/>
     <param if="$(eval alpha_min != '')" name="alpha_min" type="double" value="$(arg alpha_min)"/>

@@ -99,3 +99,20 @@ inline std::string packageExecutable(const std::string& name) {
 
 // Exit code of a normally ended process, -signal for a killed one.
 inline int exitCode(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status); }
+
+// How a program run to its end went: its exit code (exitCode; -1000 when it was still running
+// after the wait, then killed) and everything it printed.
+struct ProcessOutcome {
+  int code = -1000;
+  std::string output;
+};
+
+inline ProcessOutcome runToEnd(const std::string& program, const std::vector<std::string>& args,
+                               const std::string& log_path, double seconds) {
+  NodeProcess process(program, args, log_path);
+  const auto status = process.waitExit(seconds);
+  ProcessOutcome out;
+  out.output = process.output();
+  if (status) out.code = exitCode(*status);
+  return out;
+}
