@@ -29,6 +29,8 @@ endfunction()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 find_package(Threads REQUIRED)
+find_package(fmt REQUIRED)    # number formatting (rcbc/common/number_format.h)
+find_package(ZLIB REQUIRED)   # CRC-32 of checkpoints
 
 set(RCBC_ROS_COMPONENTS roscpp rosbag std_msgs geometry_msgs nav_msgs diagnostic_msgs
     diagnostic_updater tf2 tf2_ros rosgraph_msgs std_srvs)
@@ -57,7 +59,7 @@ file(GLOB RCBC_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/*/*
 add_library(rcbc_core ${RCBC_CORE_SOURCES})
 target_include_directories(rcbc_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(rcbc_core PUBLIC Eigen3::Eigen mujoco::mujoco Threads::Threads)
+target_link_libraries(rcbc_core PUBLIC Eigen3::Eigen mujoco::mujoco Threads::Threads fmt::fmt PRIVATE ZLIB::ZLIB)
 target_compile_definitions(rcbc_core PUBLIC EIGEN_MPL2_ONLY)
 rcbc_warnings(rcbc_core)
 
@@ -82,13 +84,14 @@ if(NOT RCBC_CORE_ONLY)
   endif()
 
   find_package(yaml-cpp REQUIRED)  # tools and nodes read YAML; the core never does
+  find_package(CLI11 REQUIRED)     # the tools' command lines
   # Every src/nodes/<name>.cpp and src/tools/<name>.cpp is one program of that name.
   file(GLOB RCBC_PROGRAMS CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/src/nodes/*.cpp ${PROJECT_SOURCE_DIR}/src/tools/*.cpp)
   foreach(src ${RCBC_PROGRAMS})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} rcbc_ros yaml-cpp)
+    target_link_libraries(${name} rcbc_ros yaml-cpp CLI11::CLI11)
     add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
     rcbc_warnings(${name})
     install(TARGETS ${name} RUNTIME DESTINATION ${RCBC_BIN_DESTINATION})

@@ -30,6 +30,9 @@
   <depend>eigen</depend>
   <depend>mujoco</depend>
   <depend>yaml-cpp</depend>
+  <depend>fmt</depend>
+  <depend>zlib</depend>
+  <build_depend>cli11</build_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

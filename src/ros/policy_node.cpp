@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "rcbc/common/number_format.h"
 #include "rcbc/envs/torcs_env.h"
 #include "rcbc/nn/checkpoint.h"
 #include "rcbc/ros/private_parameters.h"
@@ -23,15 +24,11 @@ namespace {
 
 constexpr const char* kWhere = "config/policy.yaml or the launch file";
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using rcbc::formatNumber;
 
 std::string list(const std::vector<double>& v) {
   std::string out;
-  for (double x : v) out += (out.empty() ? "" : ", ") + num(x);
+  for (double x : v) out += (out.empty() ? "" : ", ") + formatNumber(x);
   return out;
 }
 
@@ -127,7 +124,7 @@ PolicyNode::PolicyNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
       ROS_WARN(
           "policy: library entry %s is alpha-conditioned; ~set_alpha picks library entries by their trained "
           "alpha %s",
-          path.c_str(), num(library_.back()->trained_alpha).c_str());
+          path.c_str(), formatNumber(library_.back()->trained_alpha).c_str());
   }
   std::shared_ptr<LoadedPolicy> first;
   for (const auto& entry : library_) {
@@ -136,10 +133,10 @@ PolicyNode::PolicyNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   if (!first) first = std::make_shared<LoadedPolicy>(loadVehiclePolicy(params_.policy));
   alpha_ = params_.alpha >= 0.0 ? params_.alpha : first->trained_alpha;
   if (params_.alpha >= 0.0 && !first->alpha_conditioned() && params_.alpha != first->trained_alpha)
-    throw std::invalid_argument("parameter " + private_nh_.resolveName("alpha") + " = " + num(params_.alpha) +
-                                ", but " + first->path + " is a fixed-alpha policy trained for alpha " +
-                                num(first->trained_alpha) +
-                                "; leave ~alpha unset or use an alpha-conditioned checkpoint");
+    throw std::invalid_argument(
+        "parameter " + private_nh_.resolveName("alpha") + " = " + formatNumber(params_.alpha) + ", but " +
+        first->path + " is a fixed-alpha policy trained for alpha " + formatNumber(first->trained_alpha) +
+        "; leave ~alpha unset or use an alpha-conditioned checkpoint");
   activate(first);
 
   command_pub_ = nh_.advertise<rcbc::VehicleCommand>(params_.command_topic, 10);
@@ -153,9 +150,9 @@ PolicyNode::PolicyNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   status_timer_ = nh_.createWallTimer(ros::WallDuration(params_.status_period),
                                       [this](const ros::WallTimerEvent&) { publishStatus(); });
   publishStatus();
-  ROS_INFO("policy: driving with %s (alpha %s, %s), %s -> %s", active_->path.c_str(), num(alpha_).c_str(),
-           active_->alpha_conditioned() ? "alpha-conditioned" : "fixed alpha", params_.state_topic.c_str(),
-           params_.command_topic.c_str());
+  ROS_INFO("policy: driving with %s (alpha %s, %s), %s -> %s", active_->path.c_str(),
+           formatNumber(alpha_).c_str(), active_->alpha_conditioned() ? "alpha-conditioned" : "fixed alpha",
+           params_.state_topic.c_str(), params_.command_topic.c_str());
 }
 
 void PolicyNode::activate(std::shared_ptr<LoadedPolicy> policy) {
@@ -219,8 +216,8 @@ bool PolicyNode::switchTo(const std::string& path, std::string& error) {
     auto loaded = std::make_shared<LoadedPolicy>(loadVehiclePolicy(path));
     const double before = alpha_;
     activate(loaded);
-    ROS_INFO("policy: now driving with %s (alpha %s%s)", path.c_str(), num(alpha_).c_str(),
-             alpha_ != before ? (", was " + num(before)).c_str() : "");
+    ROS_INFO("policy: now driving with %s (alpha %s%s)", path.c_str(), formatNumber(alpha_).c_str(),
+             alpha_ != before ? (", was " + formatNumber(before)).c_str() : "");
     publishStatus();
     return true;
   } catch (const std::exception& e) {
@@ -247,7 +244,8 @@ bool PolicyNode::setAlphaCallback(rcbc::SetAlpha::Request& req, rcbc::SetAlpha::
   res.success = false;
   const double a = req.alpha;
   if (!std::isfinite(a) || a < 0.0) {
-    res.message = "alpha " + num(a) + " must be finite and >= 0; alpha stays " + num(alpha_);
+    res.message =
+        "alpha " + formatNumber(a) + " must be finite and >= 0; alpha stays " + formatNumber(alpha_);
   } else if (!library_.empty()) {
     std::shared_ptr<LoadedPolicy> best;
     std::vector<double> alphas;
@@ -259,35 +257,37 @@ bool PolicyNode::setAlphaCallback(rcbc::SetAlpha::Request& req, rcbc::SetAlpha::
     if (a < *lo || a > *hi) {
       // Beyond the library the nearest entry is not what was asked for: refuse, as for an
       // alpha-conditioned policy outside its trained alphas.
-      res.message = "alpha " + num(a) + " is outside the alphas of ~policy_library (" + list(alphas) +
-                    "); alpha stays " + num(alpha_);
+      res.message = "alpha " + formatNumber(a) + " is outside the alphas of ~policy_library (" +
+                    list(alphas) + "); alpha stays " + formatNumber(alpha_);
       ROS_WARN("policy: set_alpha refused: %s", res.message.c_str());
       return true;
     }
     alpha_ = best->trained_alpha;
     activate(best);
     res.success = true;
-    res.message = "asked alpha " + num(a) + "; the nearest trained alpha in ~policy_library (" +
-                  list(alphas) + ") is " + num(best->trained_alpha) + ": now driving with " + best->path;
+    res.message = "asked alpha " + formatNumber(a) + "; the nearest trained alpha in ~policy_library (" +
+                  list(alphas) + ") is " + formatNumber(best->trained_alpha) + ": now driving with " +
+                  best->path;
   } else if (active_->alpha_conditioned()) {
     const auto& s = active_->alpha_samples;
     if (!s.empty() &&
         (a < *std::min_element(s.begin(), s.end()) || a > *std::max_element(s.begin(), s.end()))) {
-      res.message = "alpha " + num(a) + " is outside the alphas " + active_->path + " was trained on (" +
-                    list(s) + "); alpha stays " + num(alpha_);
+      res.message = "alpha " + formatNumber(a) + " is outside the alphas " + active_->path +
+                    " was trained on (" + list(s) + "); alpha stays " + formatNumber(alpha_);
     } else {
       alpha_ = a;
       active_->policy.setAlpha(alpha_);
       res.success = true;
-      res.message = "alpha " + num(res.previous) + " -> " + num(alpha_) + " (alpha-conditioned policy " +
-                    active_->path + ", from the next state)";
+      res.message = "alpha " + formatNumber(res.previous) + " -> " + formatNumber(alpha_) +
+                    " (alpha-conditioned policy " + active_->path + ", from the next state)";
     }
   } else if (a == active_->trained_alpha) {
     res.success = true;
-    res.message = "alpha " + num(a) + " is the one " + active_->path + " was trained for; nothing to change";
+    res.message =
+        "alpha " + formatNumber(a) + " is the one " + active_->path + " was trained for; nothing to change";
   } else {
-    res.message = "cannot switch to alpha " + num(a) + ": " + active_->path +
-                  " is a fixed-alpha policy trained for alpha " + num(active_->trained_alpha) +
+    res.message = "cannot switch to alpha " + formatNumber(a) + ": " + active_->path +
+                  " is a fixed-alpha policy trained for alpha " + formatNumber(active_->trained_alpha) +
                   " only; use an alpha-conditioned checkpoint or give ~policy_library";
   }
   if (res.success) {

@@ -35,11 +35,13 @@
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
+#include "rcbc/common/number_format.h"
 #include "rcbc/envs/torcs_env.h"
 #include "rcbc/envs/torcs_reward.h"
 #include "rcbc/metrics/smoothness.h"
 #include "rcbc/ros/demonstration_bag_file.h"
 #include "rcbc/ros/vehicle_conversions.h"
+#include "rcbc/tools/command_line.h"
 
 namespace fs = std::filesystem;
 
@@ -68,18 +70,17 @@ struct Drive {
   double episode_return = 0.0;
   int episode_steps = 0;
   long long missing_ticks = 0;  // gaps in the recorded ticks (rosbag dropped states)
-  std::string episode_end;      // "time limit", "off track", ..., "bag ended"
+  // Lap ticks whose applied steering is not the driver's answer to that tick's state (the
+  // answer came after the bridge's sync wait, or not at all): the drive depended on the load.
+  int late_answers = 0;
+  bool has_answers = false;  // the bag holds vehicle/command (drive_record.launch records it)
+  std::string episode_end;   // "time limit", "off track", ..., "bag ended"
   std::vector<double> steering;
   rcbc::metrics::Smoothness smooth;
 };
 
-std::string fmt(double v, int precision) {
-  if (std::isnan(v)) return "n/a";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(precision) << v;
-  return s.str();
-}
+// A figure of the report: fixed decimals, "n/a" where nothing was measured (NaN).
+std::string fmt(double v, int decimals) { return std::isnan(v) ? "n/a" : rcbc::formatFixed(v, decimals); }
 
 Drive readDrive(const std::string& name, const std::string& path, const Options& o) {
   Drive d;
@@ -89,15 +90,22 @@ Drive readDrive(const std::string& name, const std::string& path, const Options&
   rcbc_ros::openDemonstrationBag(bag, path);
   std::vector<rcbc::VehicleState> states;
   std::map<std::int64_t, double> applied;  // stamp (ns) -> steering applied at that tick
+  std::map<std::int64_t, double> answers;  // state stamp (ns) -> steering of the driver's first answer
   std::vector<std::string> topics = rcbc_ros::demonstrationTopicForms("vehicle/state");
   for (const auto& t : rcbc_ros::demonstrationTopicForms("vehicle/applied_command")) topics.push_back(t);
+  const auto answer_topics = rcbc_ros::demonstrationTopicForms("vehicle/command");
+  for (const auto& t : answer_topics) topics.push_back(t);
   try {
     rosbag::View view(bag, rosbag::TopicQuery(topics));
     for (const rosbag::MessageInstance& m : view) {
       if (auto s = m.instantiate<rcbc::VehicleState>()) {
         states.push_back(*s);
       } else if (auto c = m.instantiate<rcbc::VehicleCommand>()) {
-        applied[static_cast<std::int64_t>(c->header.stamp.toNSec())] = c->steering;
+        const auto stamp = static_cast<std::int64_t>(c->header.stamp.toNSec());
+        if (std::find(answer_topics.begin(), answer_topics.end(), m.getTopic()) != answer_topics.end())
+          answers.emplace(stamp, std::clamp(c->steering, -1.0, 1.0));  // as the bridge clamps it
+        else
+          applied[stamp] = c->steering;
       }
     }
   } catch (const rosbag::BagException& e) {
@@ -159,8 +167,14 @@ Drive readDrive(const std::string& name, const std::string& path, const Options&
     d.damage = s.damage;
     d.distance = s.distance_raced;
     const auto it = applied.find(static_cast<std::int64_t>(s.header.stamp.toNSec()));
-    if (it != applied.end()) d.steering.push_back(it->second);
+    if (it != applied.end()) {
+      d.steering.push_back(it->second);
+      const auto answer = answers.find(it->first);
+      if (!answers.empty() && (answer == answers.end() || std::fabs(answer->second - it->second) > 1e-9))
+        ++d.late_answers;
+    }
   }
+  d.has_answers = !answers.empty();
   for (int k = 1; k < d.lap_steps; ++k)
     if (states[k].tick > states[k - 1].tick + 1)
       d.missing_ticks += static_cast<long long>(states[k].tick - states[k - 1].tick - 1);
@@ -232,7 +246,8 @@ void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& t
     std::ofstream csv(o.output / "drives.csv");
     csv << "name,bag,lap_completed,lap_time_s,lap_steps,avg_speed_mps,max_speed_mps,distance_m,"
            "episode_return,episode_steps,episode_end,mean_abs_steer_change,sign_changes,"
-           "sign_changes_per_s,caps_sm,share_near_lock,max_abs_track_position,damage,missing_ticks\n";
+           "sign_changes_per_s,caps_sm,share_near_lock,max_abs_track_position,damage,missing_ticks,late_"
+           "answers\n";
     for (const auto& d : drives) {
       csv << d.name << "," << d.bag << "," << (d.lap_completed ? 1 : 0) << "," << fmt(d.lap_time, 3) << ","
           << d.lap_steps << "," << fmt(d.avg_speed, 4) << "," << fmt(d.max_speed, 4) << ","
@@ -240,7 +255,8 @@ void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& t
           << d.episode_end << "," << fmt(d.smooth.mean_abs_change, 6) << "," << d.smooth.sign_changes << ","
           << fmt(d.smooth.sign_changes_per_second, 4) << "," << fmt(d.smooth.caps_sm, 6) << ","
           << fmt(d.smooth.share_near_limit, 4) << "," << fmt(d.max_abs_track_position, 3) << ","
-          << fmt(d.damage, 1) << "," << d.missing_ticks << "\n";
+          << fmt(d.damage, 1) << "," << d.missing_ticks << ","
+          << (d.has_answers ? std::to_string(d.late_answers) : "n/a") << "\n";
     }
   }
   {
@@ -290,6 +306,12 @@ void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& t
          << " tick(s) of its lap (rosbag dropped messages: record at a lower real_time_factor); its figures "
             "are "
             "approximate.\n";
+  for (const auto& d : drives)
+    if (d.late_answers > 0)
+      md << "\n**Warning:** " << d.late_answers << " of the " << d.lap_steps << " lap ticks of " << d.name
+         << " were driven without the driver's answer to their state (it came after the bridge's "
+            "sync_command_wait): the drive depends on the machine's load; drive again with a longer "
+            "sync_command_wait (drive_record.launch: 0.2 s) or a lower real_time_factor.\n";
   md << "\n![steering traces](torcs_steering.png)\n\n";
   if (!targets.empty()) {
     int failed = 0;
@@ -302,56 +324,35 @@ void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& t
   }
 }
 
-Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--output") {
-      o.output = value();
-    } else if (a == "--episode-steps") {
-      o.episode_steps = std::stoi(value());
-    } else if (a == "--threshold") {
-      o.threshold = std::stod(value());
-    } else if (a == "--sample-rate") {
-      o.sample_rate = std::stod(value());
-    } else if (a == "--deadband") {
-      o.deadband = std::stod(value());
-    } else if (a == "--title") {
-      o.title = value();
-    } else if (a == "--note") {
-      o.note = value();
-    } else if (a == "--check") {
-      o.check = true;
-    } else if (a.rfind("__", 0) == 0 || a.find(":=") != std::string::npos) {
-      continue;  // roslaunch remappings
-    } else if (a.find('=') != std::string::npos && a[0] != '-') {
-      o.drives.emplace_back(a.substr(0, a.find('=')), a.substr(a.find('=') + 1));
-    } else {
-      throw std::invalid_argument("unknown argument '" + a + "'");
-    }
-  }
-  if (o.output.empty()) throw std::invalid_argument("--output DIR is required");
-  if (o.drives.empty()) throw std::invalid_argument("give at least one drive as NAME=BAG");
-  if (o.episode_steps < 1) throw std::invalid_argument("--episode-steps must be >= 1");
-  return o;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
-  try {
-    o = parse(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "rcbc_drive_report: " << e.what()
-              << "\nusage: rcbc_drive_report --output DIR [--episode-steps N] [--threshold R_HAT] "
-                 "[--sample-rate HZ] [--deadband D] [--title T] [--note T] [--check] NAME=BAG...\n";
-    return 2;
-  }
+  CLI::App app{
+      "Reads driving bags (vehicle/state, vehicle/applied_command) and writes a Table 1-style report "
+      "(report.md, drives.csv, steering_traces.csv).",
+      "rcbc_drive_report"};
+  std::string output;
+  std::vector<std::string> drive_args;
+  app.add_option("--output", output, "directory for the report")->required();
+  app.add_option("--episode-steps", o.episode_steps, "steps of the episode return (TorcsEnv's episode)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--threshold", o.threshold, "R_HAT the returns are compared with");
+  app.add_option("--sample-rate", o.sample_rate, "Hz of the steering samples")->capture_default_str();
+  app.add_option("--deadband", o.deadband, "steering within +-this counts as no sign")->capture_default_str();
+  app.add_option("--title", o.title, "report title")->capture_default_str();
+  app.add_option("--note", o.note, "a paragraph under the title");
+  app.add_flag("--check", o.check, "exit 1 when a target is missed");
+  app.add_option("drives", drive_args, "NAME=BAG, one per drive (expert, ppo and rcbc for the targets)")
+      ->required()
+      ->check([](const std::string& s) {
+        return s.find('=') == std::string::npos || s[0] == '=' ? "give a drive as NAME=BAG, not '" + s + "'"
+                                                               : std::string();
+      });
+  if (const int status = rcbc::tools::parseCommandLine(app, argc, argv); status >= 0) return status;
+  o.output = output;
+  for (const auto& d : drive_args) o.drives.emplace_back(d.substr(0, d.find('=')), d.substr(d.find('=') + 1));
   try {
     std::vector<Drive> drives;
     for (const auto& [name, bag] : o.drives) drives.push_back(readDrive(name, bag, o));
@@ -373,6 +374,12 @@ int main(int argc, char** argv) {
       if (d.missing_ticks > 0)
         std::cout << "warning: " << d.name << ": " << d.missing_ticks << " tick(s) of the lap missing in "
                   << d.bag << " (rosbag dropped messages)\n";
+    for (const auto& d : drives)
+      if (d.late_answers > 0)
+        std::cout
+            << "warning: " << d.name << ": " << d.late_answers << " of " << d.lap_steps
+            << " lap ticks driven without the answer to their state (late answers: the drive depends on "
+               "the load; use a longer sync_command_wait)\n";
     int failed = 0;
     for (const auto& t : targets) {
       std::cout << (t.pass ? "  met     " : "  MISSED  ") << t.what << ": " << t.detail << "\n";

@@ -21,13 +21,17 @@
 #include <sstream>
 #include <thread>
 
+#include "rcbc/common/writable_directory.h"
 #include "rcbc/envs/env_factory.h"
 #include "rcbc/rl/trainer.h"
 #include "rcbc/rl/trainer_options.h"
+#include "rcbc/rl_io/iteration_csv.h"
 #include "rcbc/ros/transition_bag.h"
+#include "rcbc/tools/command_line.h"
 #include "rcbc/tools/yaml_options.h"
 
 namespace fs = std::filesystem;
+using rcbc::rl_io::csvNumber;
 
 namespace {
 
@@ -72,16 +76,6 @@ struct Experiment {
   // these alphas, a fixed-alpha RCBC policy at its own; one row each in frontier.csv.
   std::vector<double> eval_alphas;
 };
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> items;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) items.push_back(item);
-  }
-  return items;
-}
 
 Experiment loadExperiment(const std::string& path) {
   YAML::Node root;
@@ -191,13 +185,6 @@ Experiment loadExperiment(const std::string& path) {
   return x;
 }
 
-std::string num(double v) {
-  if (std::isnan(v)) return "nan";
-  std::ostringstream s;
-  s << std::setprecision(7) << v;
-  return s.str();
-}
-
 class ExperimentRunner {
  public:
   ExperimentRunner(Experiment x, std::string base_dir, fs::path out, bool quiet)
@@ -295,9 +282,7 @@ class ExperimentRunner {
     const std::string id = run.id();
     std::ofstream csv(out_ / "runs" / (id + ".csv"));
     const auto metric_names = env->metricNames();
-    csv << "iteration,env_steps,episodes,return,length,alpha,threshold,lambda,constraint,bc_loss,policy_loss,"
-           "value_loss,entropy,approx_kl,divergences,steps_per_second";
-    for (const auto& m : metric_names) csv << "," << m;
+    csv << rcbc::rl_io::iterationCsvHeader(metric_names);
     if (x_.eval_every > 0) {
       csv << ",eval_return";
       for (const auto& m : metric_names) csv << ",eval_" << m;
@@ -307,22 +292,16 @@ class ExperimentRunner {
     const int iterations = run.method->iterations > 0 ? run.method->iterations : x_.iterations;
     for (int it = 1; it <= iterations; ++it) {
       stats = trainer.iterate();
-      csv << stats.iteration << "," << stats.env_steps << "," << stats.episodes << ","
-          << num(stats.mean_episode_return) << "," << num(stats.mean_episode_length) << ","
-          << num(stats.alpha) << "," << num(stats.threshold) << "," << num(stats.lambda) << ","
-          << num(stats.constraint) << "," << num(stats.bc_loss) << "," << num(stats.policy_loss) << ","
-          << num(stats.value_loss) << "," << num(stats.entropy) << "," << num(stats.approx_kl) << ","
-          << stats.divergences << "," << num(stats.steps_per_second);
-      for (double v : stats.metric_means) csv << "," << num(v);
+      csv << rcbc::rl_io::iterationCsvRow(stats);
       if (x_.eval_every > 0) {
         if (it % x_.eval_every == 0 || it == iterations) {
           const auto e = trainer.evaluate(*eval_env, x_.eval_episodes, rcbc::deriveSeed(run.seed, 1000 + it),
                                           x_.eval_max_steps);
-          csv << "," << num(e.meanReturn());
+          csv << "," << csvNumber(e.meanReturn());
           for (std::size_t m = 0; m < metric_names.size(); ++m) {
             double sum = 0;
             for (const auto& ep : e.metric_means) sum += ep[m];
-            csv << "," << num(e.metric_means.empty() ? NAN : sum / e.metric_means.size());
+            csv << "," << csvNumber(e.metric_means.empty() ? NAN : sum / e.metric_means.size());
           }
         } else {
           for (std::size_t m = 0; m <= metric_names.size(); ++m) csv << ",";
@@ -349,8 +328,9 @@ class ExperimentRunner {
         frontier_header_done_ = true;
       }
       for (const auto& [alpha, e] : frontier) {
-        frontier_ << run.method->name << "," << run.variant->name << "," << run.seed << "," << num(alpha)
-                  << "," << num(alpha * config.rcbc.r_max) << "," << num(e.meanReturn());
+        frontier_ << run.method->name << "," << run.variant->name << "," << run.seed << ","
+                  << csvNumber(alpha) << "," << csvNumber(alpha * config.rcbc.r_max) << ","
+                  << csvNumber(e.meanReturn());
         writeMetricMeans(frontier_, e, metric_names.size());
         writePath(frontier_, e, *eval_env);
         frontier_ << "\n";
@@ -363,8 +343,8 @@ class ExperimentRunner {
       header_done_ = true;
     }
     summary_ << run.method->name << "," << run.variant->name << "," << run.seed << "," << stats.iteration
-             << "," << stats.env_steps << "," << num(elapsed()) << "," << num(run_seconds) << ","
-             << num(stats.mean_episode_return) << "," << num(final_eval.meanReturn()) << ","
+             << "," << stats.env_steps << "," << csvNumber(elapsed()) << "," << csvNumber(run_seconds) << ","
+             << csvNumber(stats.mean_episode_return) << "," << csvNumber(final_eval.meanReturn()) << ","
              << (final_eval.lengths.empty() ? 0 : final_eval.lengths.front());
     writeMetricMeans(summary_, final_eval, metric_names.size());
     writePath(summary_, final_eval, *eval_env);
@@ -372,8 +352,8 @@ class ExperimentRunner {
     ++done_;
     if (!quiet_) {
       std::cout << "[" << std::setw(3) << done_ << "/" << total_ << "] " << std::left << std::setw(36) << id
-                << std::right << " eval return " << std::setw(8) << num(final_eval.meanReturn())
-                << "  lambda " << std::setw(8) << num(stats.lambda) << "  " << std::fixed
+                << std::right << " eval return " << std::setw(8) << csvNumber(final_eval.meanReturn())
+                << "  lambda " << std::setw(8) << csvNumber(stats.lambda) << "  " << std::fixed
                 << std::setprecision(1) << elapsed() << " s" << std::defaultfloat << std::endl;
     }
   }
@@ -408,7 +388,7 @@ class ExperimentRunner {
     for (std::size_t m = 0; m < metrics; ++m) {
       double sum = 0;
       for (const auto& ep : e.metric_means) sum += ep[m];
-      out << "," << num(e.metric_means.empty() ? NAN : sum / e.metric_means.size());
+      out << "," << csvNumber(e.metric_means.empty() ? NAN : sum / e.metric_means.size());
     }
   }
 
@@ -437,51 +417,51 @@ class ExperimentRunner {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help") {
-    std::cerr << "usage: rcbc_experiment <experiment.yaml> [--output DIR] [--jobs N] [--seeds 1,2] "
-                 "[--methods a,b] [--iterations N] [--quiet]\n";
-    return 2;
-  }
+  CLI::App app{
+      "Runs a paper-reproduction experiment: methods x demonstration variants x seeds from one YAML "
+      "file, one trainer per run, spread over the cores; writes runs/*.csv, checkpoints and "
+      "summary.csv.",
+      "rcbc_experiment"};
+  std::string file, output;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int iterations = 0;
+  std::vector<std::uint64_t> seeds;
+  std::vector<std::string> methods;
+  bool quiet = false;
+  app.add_option("experiment", file,
+                 "experiment YAML (layout documented in config/experiments/gridworld.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--output", output, "output directory (default: results/NAME)");
+  app.add_option("--jobs", jobs, "runs at once")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--iterations", iterations, "one iteration budget for every method (a quick run)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seeds", seeds, "seeds to run, e.g. 1,2")->delimiter(',')->check(CLI::NonNegativeNumber);
+  app.add_option("--methods", methods, "methods to run, e.g. ppo,rcbc_a0.4")->delimiter(',');
+  app.add_flag("--quiet", quiet, "no line per finished run");
+  if (const int status = rcbc::tools::parseCommandLine(app, argc, argv); status >= 0) return status;
   try {
-    const std::string file = argv[1];
     Experiment x = loadExperiment(file);
     // Package directory: relative paths in the YAML (layouts, bags) are taken from it.
     std::string base_dir = fs::absolute(file).parent_path().parent_path().parent_path().string();
     if (const char* dir = std::getenv("RCBC_PACKAGE_DIR")) base_dir = dir;
-    fs::path out = fs::path("results") / x.name;
-    int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    bool quiet = false;
-    for (int i = 2; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a.find(":=") != std::string::npos) continue;  // roslaunch's __name:=/__log:= remappings
-      auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
-        return argv[++i];
-      };
-      if (a == "--output") {
-        out = value();
-      } else if (a == "--jobs") {
-        jobs = std::stoi(value());
-      } else if (a == "--iterations") {
-        x.iterations = std::stoi(value());
-        for (auto& m : x.methods) m.iterations = 0;  // one budget for a quick run
-      } else if (a == "--quiet") {
-        quiet = true;
-      } else if (a == "--seeds") {
-        x.seeds.clear();
-        for (const auto& s : split(value())) x.seeds.push_back(std::stoull(s));
-      } else if (a == "--methods") {
-        const auto keep = split(value());
-        std::vector<Method> kept;
-        for (const auto& m : x.methods) {
-          if (std::find(keep.begin(), keep.end(), m.name) != keep.end()) kept.push_back(m);
-        }
-        if (kept.empty()) throw std::runtime_error("--methods matches no method of " + file);
-        x.methods = kept;
-      } else {
-        throw std::runtime_error("unknown option " + a);
-      }
+    const fs::path out = output.empty() ? fs::path("results") / x.name : fs::path(output);
+    if (iterations > 0) {
+      x.iterations = iterations;
+      for (auto& m : x.methods) m.iterations = 0;  // one budget for a quick run
     }
+    if (!seeds.empty()) x.seeds = seeds;
+    if (!methods.empty()) {
+      std::vector<Method> kept;
+      for (const auto& m : x.methods) {
+        if (std::find(methods.begin(), methods.end(), m.name) != methods.end()) kept.push_back(m);
+      }
+      if (kept.empty()) throw std::runtime_error("--methods matches no method of " + file);
+      x.methods = kept;
+    }
+    if (const std::string why = rcbc::directoryUnwritableReason(out.string()); !why.empty())
+      throw std::runtime_error("--output " + out.string() + ": " + why +
+                               "; give a directory you can write to");
     ExperimentRunner runner(std::move(x), base_dir, out, quiet);
     return runner.run(jobs);
   } catch (const std::exception& e) {

@@ -36,6 +36,7 @@
 #include "rcbc/rl/trainer.h"
 #include "rcbc/rl/trainer_options.h"
 #include "rcbc/ros/transition_bag.h"
+#include "rcbc/tools/command_line.h"
 #include "rcbc/tools/yaml_options.h"
 
 namespace fs = std::filesystem;
@@ -163,45 +164,45 @@ void exportText(const std::string& bag, const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help") {
-    std::cerr
-        << "usage: rcbc_record_demo <demo.yaml> [--output BAG] [--checkpoint FILE] [--save-checkpoint FILE] "
-           "[--seed N] [--iterations N]\n"
-           "       rcbc_record_demo --export-text BAG TXT\n";
+  CLI::App app{
+      "Trains a demonstrator (PPO+RS by default) until a deterministic rollout satisfies the demo's "
+      "constraint, and writes that ONE trajectory as a Transition bag.",
+      "rcbc_record_demo"};
+  std::string file, output, checkpoint, save_checkpoint;
+  std::uint64_t seed_option = 0;
+  int iterations = 0;
+  std::vector<std::string> export_text;
+  app.add_option("demo", file, "demonstration YAML (config/experiments/*_demo.yaml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--output", output,
+                 "bag to write (default: the YAML's demo.output, relative to the package)");
+  app.add_option("--checkpoint", checkpoint, "start from this demonstrator checkpoint instead of training")
+      ->check(CLI::ExistingFile);
+  app.add_option("--save-checkpoint", save_checkpoint, "save the demonstrator here");
+  app.add_option("--seed", seed_option, "seed (default: the YAML's)")->check(CLI::NonNegativeNumber);
+  app.add_option("--iterations", iterations, "training iterations (default: the YAML's)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--export-text", export_text,
+                 "BAG TXT: write a bag's pairs as text (the unit tests' fixtures)")
+      ->expected(2);
+  if (const int status = rcbc::tools::parseCommandLine(app, argc, argv); status >= 0) return status;
+  if (export_text.empty() == file.empty()) {
+    std::cerr << "rcbc_record_demo: give a demo YAML or --export-text BAG TXT (see --help)" << std::endl;
     return 2;
   }
   try {
-    if (std::string(argv[1]) == "--export-text") {
-      if (argc != 4) throw std::runtime_error("--export-text needs BAG and TXT");
-      exportText(argv[2], argv[3]);
+    if (!export_text.empty()) {
+      exportText(export_text[0], export_text[1]);
       return 0;
     }
-    const std::string file = argv[1];
     DemoSpec spec = loadSpec(file);
     std::string base_dir = fs::absolute(file).parent_path().parent_path().parent_path().string();
     if (const char* dir = std::getenv("RCBC_PACKAGE_DIR")) base_dir = dir;
     // demo.output is relative to the package directory, --output to the working directory.
     if (!fs::path(spec.output).is_absolute()) spec.output = (fs::path(base_dir) / spec.output).string();
-    std::string checkpoint, save_checkpoint;
-    for (int i = 2; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
-      const std::string v = argv[++i];
-      if (a == "--output") {
-        spec.output = v;
-      } else if (a == "--checkpoint") {
-        checkpoint = v;
-      } else if (a == "--save-checkpoint") {
-        save_checkpoint = v;
-      } else if (a == "--seed") {
-        spec.seed = std::stoull(v);
-      } else if (a == "--iterations") {
-        spec.iterations = std::stoi(v);
-      } else {
-        throw std::runtime_error("unknown option " + a +
-                                 " (use --output, --checkpoint, --save-checkpoint, --seed, --iterations)");
-      }
-    }
+    if (!output.empty()) spec.output = output;
+    if (app.count("--seed")) spec.seed = seed_option;
+    if (iterations > 0) spec.iterations = iterations;
 
     rcbc::rl::TrainerConfig config;
     for (const auto& [k, v] : spec.options) rcbc::rl::setTrainerOption(config, k, v);

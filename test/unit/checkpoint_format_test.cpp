@@ -65,6 +65,46 @@ TEST(CheckpointFormatTest, CrcMatchesZlibValue) {
   EXPECT_EQ(rcbc::nn::crc32("123456789", 9), 0xCBF43926U);
 }
 
+// The table-driven CRC-32 that wrote the checkpoints before zlib's was used (polynomial
+// 0xEDB88320, reflected, initial and final XOR 0xFFFFFFFF), one bit at a time.
+std::uint32_t bitwiseCrc32(const std::string& data, std::uint32_t crc = 0) {
+  crc = ~crc;
+  for (unsigned char byte : data) {
+    crc ^= byte;
+    for (int k = 0; k < 8; ++k) crc = (crc & 1U) ? 0xEDB88320U ^ (crc >> 1) : crc >> 1;
+  }
+  return ~crc;
+}
+
+TEST(CheckpointFormatTest, CrcIsThePolynomialOfTheEarlierFiles) {
+  std::string data;
+  for (int i = 0; i < 5000; ++i) {
+    data.push_back(static_cast<char>((i * 7919 + i / 13) & 0xFF));
+    if (i % 997 == 0) {
+      EXPECT_EQ(rcbc::nn::crc32(data.data(), data.size()), bitwiseCrc32(data)) << i;
+    }
+  }
+  // Chained over two pieces, as a stream would be.
+  const std::uint32_t first = rcbc::nn::crc32(data.data(), 1234);
+  EXPECT_EQ(rcbc::nn::crc32(data.data() + 1234, data.size() - 1234, first), bitwiseCrc32(data));
+  EXPECT_EQ(rcbc::nn::crc32("", 0), 0U);
+}
+
+TEST(CheckpointFormatTest, ShippedCheckpointsWrittenBeforeStillLoad) {
+  // Files written by the earlier, hand-written CRC: their stored checksums must still verify.
+  for (const std::string name : {"test/data/torcs_lap_policy.ckpt", "test/fuzz/corpus/checkpoint/tiny.ckpt",
+                                 "test/fuzz/corpus/checkpoint/trainer_gridworld_ppo.ckpt",
+                                 "test/fuzz/corpus/checkpoint/policy_box_alpha_conditioned.ckpt"}) {
+    SCOPED_TRACE(name);
+    const std::string path = std::string(RCBC_SOURCE_DIR) + "/" + name;
+    EXPECT_NO_THROW(rcbc::nn::Checkpoint::load(path));
+  }
+}
+
+TEST(CheckpointFormatTest, MissingFileNamesTheReason) {
+  expectLoadError(tempPath("does_not_exist.ckpt"), "cannot open it for reading: No such file or directory");
+}
+
 TEST(CheckpointFormatTest, RejectsTruncatedFile) {
   const std::string path = tempPath("truncated.ckpt");
   sample().save(path);

@@ -84,7 +84,7 @@ class Checkpoint {
   std::string path_;
 };
 
-// CRC-32 (IEEE 802.3, reflected, as zlib's crc32).
+// CRC-32 (IEEE 802.3, reflected): zlib's crc32, so checkpoints of every version stay readable.
 std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc = 0);
 
 }  // namespace rcbc::nn

@@ -3,8 +3,8 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
-#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -18,19 +18,6 @@ namespace {
 
 constexpr char kMagic[8] = {'R', 'C', 'B', 'C', 'C', 'K', 'P', 'T'};
 constexpr std::size_t kHeaderSize = 8 + 4 + 4 + 4 + 8 + 4;
-
-const std::array<std::uint32_t, 256>& crcTable() {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1U) ? 0xEDB88320U ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  return table;
-}
 
 void putU32(std::string& out, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFFU));
@@ -160,11 +147,7 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
 }  // namespace
 
 std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc) {
-  const auto& table = crcTable();
-  const auto* p = static_cast<const unsigned char*>(data);
-  crc = ~crc;
-  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ p[i]) & 0xFFU] ^ (crc >> 8);
-  return ~crc;
+  return static_cast<std::uint32_t>(::crc32_z(crc, static_cast<const Bytef*>(data), size));
 }
 
 std::string Checkpoint::where() const {
@@ -253,8 +236,13 @@ std::string Checkpoint::serialize() const {
 void Checkpoint::save(const std::string& path) const { writeFileAtomically(path, serialize()); }
 
 Checkpoint Checkpoint::load(const std::string& path) {
+  errno = 0;
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw std::runtime_error("checkpoint '" + path + "': cannot open for reading");
+  if (!in) {
+    const int err = errno;
+    throw std::runtime_error("checkpoint '" + path + "': cannot open it for reading: " +
+                             (err ? std::strerror(err) : "unknown reason"));
+  }
   const std::streamoff file_size = in.tellg();
   if (file_size < 0) throw std::runtime_error("checkpoint '" + path + "': cannot determine its size");
   in.seekg(0);

@@ -1,0 +1,57 @@
+#include "rcbc/rl_io/iteration_csv.h"
+
+#include <functional>
+#include <utility>
+
+#include "rcbc/common/number_format.h"
+
+namespace rcbc::rl_io {
+
+namespace {
+
+using Stats = rcbc::rl::IterationStats;
+
+std::string count(long long v) { return std::to_string(v); }
+
+// Column name and how its value is written, in file order.
+const std::vector<std::pair<const char*, std::function<std::string(const Stats&)>>>& columns() {
+  static const std::vector<std::pair<const char*, std::function<std::string(const Stats&)>>> kColumns = {
+      {"iteration", [](const Stats& s) { return count(s.iteration); }},
+      {"env_steps", [](const Stats& s) { return count(s.env_steps); }},
+      {"episodes", [](const Stats& s) { return count(s.episodes); }},
+      {"return", [](const Stats& s) { return csvNumber(s.mean_episode_return); }},
+      {"length", [](const Stats& s) { return csvNumber(s.mean_episode_length); }},
+      {"alpha", [](const Stats& s) { return csvNumber(s.alpha); }},
+      {"threshold", [](const Stats& s) { return csvNumber(s.threshold); }},
+      {"lambda", [](const Stats& s) { return csvNumber(s.lambda); }},
+      {"constraint", [](const Stats& s) { return csvNumber(s.constraint); }},
+      {"bc_loss", [](const Stats& s) { return csvNumber(s.bc_loss); }},
+      {"policy_loss", [](const Stats& s) { return csvNumber(s.policy_loss); }},
+      {"value_loss", [](const Stats& s) { return csvNumber(s.value_loss); }},
+      {"entropy", [](const Stats& s) { return csvNumber(s.entropy); }},
+      {"approx_kl", [](const Stats& s) { return csvNumber(s.approx_kl); }},
+      {"divergences", [](const Stats& s) { return count(s.divergences); }},
+      {"steps_per_second", [](const Stats& s) { return csvNumber(s.steps_per_second); }},
+  };
+  return kColumns;
+}
+
+}  // namespace
+
+std::string csvNumber(double value) { return rcbc::formatNumber(value, 7); }
+
+std::string iterationCsvHeader(const std::vector<std::string>& metric_names) {
+  std::string line;
+  for (const auto& column : columns()) line += (line.empty() ? "" : ",") + std::string(column.first);
+  for (const auto& m : metric_names) line += "," + m;
+  return line;
+}
+
+std::string iterationCsvRow(const Stats& stats) {
+  std::string line;
+  for (const auto& column : columns()) line += (line.empty() ? "" : ",") + column.second(stats);
+  for (double v : stats.metric_means) line += "," + csvNumber(v);
+  return line;
+}
+
+}  // namespace rcbc::rl_io
