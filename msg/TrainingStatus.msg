@@ -10,3 +10,5 @@ float64 episode_return        # mean undiscounted return of episodes finished th
 float64 bc_loss               # behaviour-cloning loss (NLL of demonstrated actions)
 float64 smoothness            # mean |delta action| per step (vehicle: steering)
 float64 steps_per_second      # env steps per wall-clock second, this iteration
+string checkpoint_error       # empty: the last checkpoint save worked (or none was due yet); else why it failed
+                              # (training goes on, the previous checkpoint is kept, the next save tries again)

@@ -6,17 +6,23 @@
 #include <std_msgs/String.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
+#include "rcbc/common/number_format.h"
+#include "rcbc/common/writable_directory.h"
 #include "rcbc/envs/env_factory.h"
+#include "rcbc/envs/torcs_env.h"
 #include "rcbc/rl/trainer_options.h"
+#include "rcbc/rl_io/iteration_csv.h"
 #include "rcbc/ros/private_parameters.h"
 #include "rcbc/ros/transition_bag.h"
 #include "rcbc/ros/vehicle_demonstrations.h"
@@ -71,11 +77,24 @@ std::string resolvePath(const std::string& path, const std::string& base) {
   return (fs::path(base) / path).string();
 }
 
-std::string num(double v, int precision = 6) {
-  if (std::isnan(v)) return "nan";
-  std::ostringstream s;
-  s << std::setprecision(precision) << v;
-  return s.str();
+using rcbc::formatNumber;
+
+// Before anything is trained: a directory the node cannot write to stops it with the reason.
+void requireWritableDirectory(const ros::NodeHandle& nh, const std::string& parameter,
+                              const std::string& dir) {
+  const std::string why = rcbc::directoryUnwritableReason(dir);
+  if (!why.empty())
+    throw std::invalid_argument("parameter " + nh.resolveName(parameter) + " = '" + dir + "': " + why +
+                                "; give a directory this node can write to (nothing was trained)");
+}
+
+// TORCS deaths the env survived (it relaunches TORCS itself), summed over the workers' envs.
+int torcsServerFailures(const std::vector<rcbc::envs::Env*>& envs) {
+  int failures = 0;
+  for (const auto* env : envs)
+    if (const auto* torcs = dynamic_cast<const rcbc::envs::TorcsEnv*>(env))
+      failures += torcs->serverFailures();
+  return failures;
 }
 
 std::string duration(double seconds) {
@@ -163,6 +182,12 @@ TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
   p.command_topic = readParameter(nh, "command_topic", p.command_topic);
   p.pairing_tolerance = readParameter(nh, "pairing_tolerance", p.pairing_tolerance);
   requireInRange(nh, "pairing_tolerance", p.pairing_tolerance, 0.0, 10.0, "s", kWhere);
+  p.pairing_clock = readParameter(nh, "pairing_clock", p.pairing_clock);
+  if (p.pairing_clock != "header" && p.pairing_clock != "receive")
+    throw std::invalid_argument(
+        "parameter " + nh.resolveName("pairing_clock") + " = '" + p.pairing_clock +
+        "': use header (pair by the messages' stamps) or receive (by the time the bag "
+        "received them, for a bag recorded on mixed clocks)");
   p.iterations = readParameter(nh, "iterations", p.iterations);
   requireInRange(nh, "iterations", p.iterations, 0, 1e9, "", kWhere);
   p.checkpoint_every = readParameter(nh, "checkpoint_every", p.checkpoint_every);
@@ -195,6 +220,8 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     : nh_(std::move(nh)),
       private_nh_(std::move(private_nh)),
       params_(readTrainerNodeParameters(private_nh_)) {
+  requireWritableDirectory(private_nh_, "checkpoint_dir", params_.checkpoint_dir);
+  if (!params_.log_dir.empty()) requireWritableDirectory(private_nh_, "log_dir", params_.log_dir);
   // Trainer options: ~trainer/..., then ~algorithm, each through the one mapping.
   for (const auto& [key, value] : params_.trainer_options) {
     try {
@@ -218,8 +245,9 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   const double alpha = config_.rcbc.alpha;
   if (!(alpha >= params_.alpha_min && alpha <= params_.alpha_max))
     throw std::invalid_argument("parameter " + private_nh_.resolveName("trainer/rcbc/alpha") + " = " +
-                                num(alpha) + " is outside [~alpha_min, ~alpha_max] = [" +
-                                num(params_.alpha_min) + ", " + num(params_.alpha_max) + "]");
+                                formatNumber(alpha) + " is outside [~alpha_min, ~alpha_max] = [" +
+                                formatNumber(params_.alpha_min) + ", " + formatNumber(params_.alpha_max) +
+                                "]");
   if (!params_.init_checkpoint.empty()) {
     if (!fs::exists(params_.init_checkpoint))
       throw std::invalid_argument("parameter " + private_nh_.resolveName("init_checkpoint") +
@@ -280,25 +308,24 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   alpha_ = trainer_->alpha();
   private_nh_.setParam("alpha", alpha_);
 
-  fs::create_directories(params_.checkpoint_dir);
+  fs::create_directories(params_.checkpoint_dir);  // writable: checked at the start
   if (!params_.log_dir.empty()) {
     fs::create_directories(params_.log_dir);
     csv_path_ = (fs::path(params_.log_dir) / (params_.run_name + ".csv")).string();
+    errno = 0;
     csv_.open(csv_path_);
-    if (!csv_) throw std::runtime_error("cannot write the training log " + csv_path_ + " (~log_dir)");
-    csv_
-        << "iteration,env_steps,episodes,return,length,alpha,threshold,lambda,constraint,bc_loss,policy_loss,"
-           "value_loss,entropy,approx_kl,divergences,steps_per_second";
-    for (const auto& m : env_->metricNames()) csv_ << "," << m;
-    csv_ << "\n" << std::flush;
+    if (!csv_)
+      throw std::runtime_error("cannot write the training log " + csv_path_ + " (~log_dir): " +
+                               (errno ? std::strerror(errno) : "cannot open it for writing"));
+    csv_ << rcbc::rl_io::iterationCsvHeader(env_->metricNames()) << "\n" << std::flush;
   }
 
   status_pub_ = private_nh_.advertise<rcbc::TrainingStatus>("status", 10, true);
   checkpoint_pub_ = private_nh_.advertise<std_msgs::String>("checkpoint", 10, true);
   set_alpha_srv_ = private_nh_.advertiseService("set_alpha", &TrainerNode::setAlphaCallback, this);
   ROS_INFO("trainer: %s on %s, alpha %s in [%s, %s], %s iterations, checkpoints in %s%s",
-           rcbc::rl::toString(config_.algorithm).c_str(), params_.env.c_str(), num(alpha_).c_str(),
-           num(params_.alpha_min).c_str(), num(params_.alpha_max).c_str(),
+           rcbc::rl::toString(config_.algorithm).c_str(), params_.env.c_str(), formatNumber(alpha_).c_str(),
+           formatNumber(params_.alpha_min).c_str(), formatNumber(params_.alpha_max).c_str(),
            params_.iterations ? std::to_string(params_.iterations).c_str() : "unlimited",
            params_.checkpoint_dir.c_str(), csv_path_.empty() ? "" : (", log " + csv_path_).c_str());
 }
@@ -322,8 +349,11 @@ void TrainerNode::loadDemonstrations() {
         o.state_topic = params_.state_topic;
         o.command_topic = params_.command_topic;
         o.tolerance = params_.pairing_tolerance;
+        o.clock = params_.pairing_clock == "receive" ? PairingClock::Receive : PairingClock::Header;
         VehicleBagReport report;
         d = readVehicleBag(path, o, &report);
+        for (const auto& w : report.warnings)
+          ROS_WARN("trainer: demonstrations %s: %s", path.c_str(), w.c_str());
         ROS_INFO("trainer: demonstrations %s: %s", path.c_str(), report.summary().c_str());
       } else {
         BagReadReport report;
@@ -369,14 +399,14 @@ bool TrainerNode::setAlphaCallback(rcbc::SetAlpha::Request& req, rcbc::SetAlpha:
   res.previous = alpha_;
   std::ostringstream why;
   if (!std::isfinite(req.alpha)) {
-    why << "alpha " << req.alpha << " is not finite";
+    why << "alpha " << formatNumber(req.alpha) << " is not finite";
   } else if (req.alpha < params_.alpha_min || req.alpha > params_.alpha_max) {
-    why << "alpha " << num(req.alpha) << " is outside [" << num(params_.alpha_min) << ", "
-        << num(params_.alpha_max) << "] (~alpha_min, ~alpha_max)";
+    why << "alpha " << formatNumber(req.alpha) << " is outside [" << formatNumber(params_.alpha_min) << ", "
+        << formatNumber(params_.alpha_max) << "] (~alpha_min, ~alpha_max)";
   }
   if (!why.str().empty()) {
     res.success = false;
-    res.message = why.str() + "; alpha stays " + num(alpha_);
+    res.message = why.str() + "; alpha stays " + formatNumber(alpha_);
     ROS_WARN("trainer: set_alpha refused: %s", res.message.c_str());
     return true;
   }
@@ -386,9 +416,9 @@ bool TrainerNode::setAlphaCallback(rcbc::SetAlpha::Request& req, rcbc::SetAlpha:
   private_nh_.setParam("alpha", alpha_);
   res.success = true;
   const std::string threshold = config_.rcbc.correction_checkpoint.empty()
-                                    ? "threshold " + num(alpha_ * config_.rcbc.r_max)
+                                    ? "threshold " + formatNumber(alpha_ * config_.rcbc.r_max)
                                     : "threshold alpha x Q_old";
-  res.message = "alpha " + num(old) + " -> " + num(alpha_) + " (" + threshold +
+  res.message = "alpha " + formatNumber(old) + " -> " + formatNumber(alpha_) + " (" + threshold +
                 "), applied from the next iteration (the one in progress finishes with the old value)";
   ROS_INFO("trainer: set_alpha %s", res.message.c_str());
   return true;
@@ -400,8 +430,8 @@ void TrainerNode::applyPendingAlpha() {
   const double old = trainer_->alpha();
   trainer_->setAlpha(alpha_);
   alpha_pending_ = false;
-  ROS_INFO("trainer: alpha %s -> %s from iteration %d", num(old).c_str(), num(alpha_).c_str(),
-           trainer_->iteration() + 1);
+  ROS_INFO("trainer: alpha %s -> %s from iteration %d", formatNumber(old).c_str(),
+           formatNumber(alpha_).c_str(), trainer_->iteration() + 1);
 }
 
 void TrainerNode::publishStatus(const rcbc::rl::IterationStats& s) {
@@ -420,18 +450,25 @@ void TrainerNode::publishStatus(const rcbc::rl::IterationStats& s) {
     if (s.metric_names[i] == "steering_change") msg.smoothness = s.metric_means[i];
   }
   msg.steps_per_second = s.steps_per_second;
+  msg.checkpoint_error = checkpoint_error_;
   status_pub_.publish(msg);
 }
 
 void TrainerNode::writeCsv(const rcbc::rl::IterationStats& s) {
   if (!csv_.is_open()) return;
-  csv_ << s.iteration << "," << s.env_steps << "," << s.episodes << "," << num(s.mean_episode_return, 7)
-       << "," << num(s.mean_episode_length, 7) << "," << num(s.alpha, 7) << "," << num(s.threshold, 7) << ","
-       << num(s.lambda, 7) << "," << num(s.constraint, 7) << "," << num(s.bc_loss, 7) << ","
-       << num(s.policy_loss, 7) << "," << num(s.value_loss, 7) << "," << num(s.entropy, 7) << ","
-       << num(s.approx_kl, 7) << "," << s.divergences << "," << num(s.steps_per_second, 7);
-  for (double v : s.metric_means) csv_ << "," << num(v, 7);
-  csv_ << "\n" << std::flush;
+  csv_ << rcbc::rl_io::iterationCsvRow(s) << "\n" << std::flush;
+}
+
+std::string TrainerNode::returnText(const rcbc::rl::IterationStats& s) {
+  // Long episodes span iterations: show the mean return of the last iteration in which
+  // episodes ended, and how long ago that was, rather than "nan" in between.
+  if (s.episodes > 0) {
+    last_return_ = s.mean_episode_return;
+    last_return_iteration_ = s.iteration;
+  }
+  if (last_return_iteration_ == 0) return "return - (no episode ended yet)";
+  const int ago = s.iteration - last_return_iteration_;
+  return "return " + formatNumber(last_return_, 5) + (ago ? " (" + std::to_string(ago) + " it ago)" : "");
 }
 
 void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_per_iteration) {
@@ -443,14 +480,14 @@ void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_
   const std::vector<double> lambdas = trainer_->lambdaPerAlpha();
   if (!lambdas.empty()) per_alpha = " | lambda per alpha";
   for (std::size_t k = 0; k < lambdas.size(); ++k)
-    per_alpha += " " + num(config_.rcbc.alpha_samples[k], 3) + ":" + num(lambdas[k], 3);
+    per_alpha += " " + formatNumber(config_.rcbc.alpha_samples[k], 3) + ":" + formatNumber(lambdas[k], 3);
   ROS_INFO(
-      "trainer: it %d%s | steps %lld | return %s | lambda %s | constraint %s | alpha %s%s | %.0f steps/s | "
+      "trainer: it %d%s | steps %lld | %s | lambda %s | constraint %s | alpha %s%s | %.0f steps/s | "
       "%s "
       "left",
-      s.iteration, of.c_str(), s.env_steps, num(s.mean_episode_return, 5).c_str(), num(s.lambda, 4).c_str(),
-      num(s.constraint, 4).c_str(), num(s.alpha, 3).c_str(), per_alpha.c_str(), s.steps_per_second,
-      params_.iterations ? duration(left).c_str() : "unlimited, Ctrl-C to stop,");
+      s.iteration, of.c_str(), s.env_steps, returnText(s).c_str(), formatNumber(s.lambda, 4).c_str(),
+      formatNumber(s.constraint, 4).c_str(), formatNumber(s.alpha, 3).c_str(), per_alpha.c_str(),
+      s.steps_per_second, params_.iterations ? duration(left).c_str() : "unlimited, Ctrl-C to stop,");
 }
 
 std::string TrainerNode::saveCheckpoint() {
@@ -460,15 +497,40 @@ std::string TrainerNode::saveCheckpoint() {
   const std::string path = (fs::path(params_.checkpoint_dir) / name.str()).string();
   const std::map<std::string, std::string> extra = {{"run_name", params_.run_name},
                                                     {"source", "trainer_node"}};
-  trainer_->save(path, extra);  // atomic: Checkpoint::save writes <file>.tmp and renames it
-  // The latest one under a fixed name too, for drive.launch's default.
-  trainer_->save((fs::path(params_.checkpoint_dir) / (params_.run_name + ".ckpt")).string(), extra);
+  try {
+    trainer_->save(path, extra);  // atomic: Checkpoint::save writes <file>.tmp and renames it
+    // The latest one under a fixed name too, for drive.launch's default.
+    trainer_->save((fs::path(params_.checkpoint_dir) / (params_.run_name + ".ckpt")).string(), extra);
+  } catch (const std::exception& e) {
+    // Training goes on: the previous checkpoint is intact (the save is atomic) and the next
+    // one tries again. Reported on /rosout and in every ~status until a save works.
+    checkpoint_error_ =
+        "checkpoint at iteration " + std::to_string(trainer_->iteration()) + " not saved: " + e.what();
+    ROS_ERROR("trainer: %s; training goes on, %s; the next checkpoint tries again", checkpoint_error_.c_str(),
+              last_good_checkpoint_.empty() ? "no checkpoint was saved yet"
+                                            : ("the last good one is " + last_good_checkpoint_).c_str());
+    return "";
+  }
+  checkpoint_error_.clear();
+  last_good_checkpoint_ = path;
   last_saved_iteration_ = trainer_->iteration();
   std_msgs::String msg;
   msg.data = path;
   checkpoint_pub_.publish(msg);
   ROS_INFO("trainer: checkpoint %s", path.c_str());
   return path;
+}
+
+void TrainerNode::reportTorcsDeaths(int iteration) {
+  std::vector<rcbc::envs::Env*> envs{env_.get()};
+  for (auto& e : extra_envs_) envs.push_back(e.get());
+  const int failures = torcsServerFailures(envs);
+  if (failures > torcs_failures_reported_)
+    ROS_ERROR(
+        "trainer: TORCS died %d time(s) during iteration %d (%d in this run): the env relaunched it "
+        "and training goes on; each lost the episode in progress",
+        failures - torcs_failures_reported_, iteration, failures);
+  torcs_failures_reported_ = failures;
 }
 
 int TrainerNode::run() {
@@ -484,13 +546,21 @@ int TrainerNode::run() {
     const rcbc::rl::IterationStats stats = trainer_->iterate();
     total_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ++done;
+    // Saved first, so this iteration's ~status says whether its checkpoint was written.
+    if (params_.checkpoint_every > 0 && stats.iteration % params_.checkpoint_every == 0) saveCheckpoint();
     publishStatus(stats);
     writeCsv(stats);
     logProgress(stats, total_seconds / done);
-    if (params_.checkpoint_every > 0 && stats.iteration % params_.checkpoint_every == 0) saveCheckpoint();
+    reportTorcsDeaths(stats.iteration);
   }
   if (stop_requested_) ROS_INFO("trainer: stop requested; saving after iteration %d", trainer_->iteration());
-  if (last_saved_iteration_ != trainer_->iteration()) saveCheckpoint();
+  if (last_saved_iteration_ != trainer_->iteration() && saveCheckpoint().empty()) {
+    spinner.stop();
+    throw std::runtime_error("the final " + checkpoint_error_ +
+                             (last_good_checkpoint_.empty()
+                                  ? std::string()
+                                  : "; the last good checkpoint is " + last_good_checkpoint_));
+  }
   // Give latched subscribers a moment to receive the last announcement before shutdown.
   ros::WallDuration(0.2).sleep();
   spinner.stop();

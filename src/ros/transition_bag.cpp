@@ -40,8 +40,10 @@ rcbc::data::DemonstrationDataset readTransitionBag(const std::string& path, cons
       ++r.messages;
       const rcbc::Transition::ConstPtr t = m.instantiate<rcbc::Transition>();
       if (!t) {
-        throw std::runtime_error("demonstration bag " + path + ": topic '" + topic + "' holds " +
-                                 m.getDataType() + ", expected rcbc/Transition");
+        throw std::runtime_error(
+            wrongMessageTypeMessage(path, topic, m.getDataType(), m.getMD5Sum(),
+                                    ros::message_traits::DataType<rcbc::Transition>::value(),
+                                    ros::message_traits::MD5Sum<rcbc::Transition>::value()));
       }
       const int obs = static_cast<int>(t->observation.size());
       const int act = static_cast<int>(t->action.size());

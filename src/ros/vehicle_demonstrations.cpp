@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "rcbc/common/number_format.h"
 #include "rcbc/envs/torcs_env.h"
 #include "rcbc/ros/demonstration_bag_file.h"
 #include "rcbc/ros/vehicle_conversions.h"
@@ -26,9 +27,27 @@ bool sameTopic(const std::string& a, const std::string& b) {
   return strip(a) == strip(b);
 }
 
-double timeOf(const std_msgs::Header& header, const ros::Time& bag_time) {
-  return header.stamp.isZero() ? bag_time.toSec() : header.stamp.toSec();
+double timeOf(const std_msgs::Header& header, const ros::Time& bag_time, PairingClock clock) {
+  return clock == PairingClock::Receive || header.stamp.isZero() ? bag_time.toSec() : header.stamp.toSec();
 }
+
+// stamp - receive time of each message, per topic: on one clock both topics' offsets are the
+// transport's delays (milliseconds); on two clocks they differ by the clocks' distance.
+struct StampOffsets {
+  std::vector<double> states, commands;
+};
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+std::string clockName(double stamp) {
+  // Wall-clock stamps count seconds since 1970 (1e9 s is 2001); simulated ones since the start.
+  return stamp > 1e8 ? "wall-clock time" : "simulated time";
+}
+
+constexpr double kMixedClockOffset = 10.0;  // s between the topics' stamp offsets
 
 bool finiteState(const rcbc::VehicleState& s) {
   auto ok = [](double v) { return std::isfinite(v); };
@@ -90,6 +109,7 @@ rcbc::data::DemonstrationDataset readVehicleBag(const std::string& path, const V
 
   std::vector<TimedState> states;
   std::vector<TimedCommand> commands;
+  StampOffsets stamp_offsets;
   try {
     std::vector<std::string> topics = demonstrationTopicForms(options.state_topic);
     for (const auto& t : demonstrationTopicForms(options.command_topic)) topics.push_back(t);
@@ -98,16 +118,16 @@ rcbc::data::DemonstrationDataset readVehicleBag(const std::string& path, const V
     for (const rosbag::MessageInstance& m : view) {
       if (sameTopic(m.getTopic(), options.state_topic)) {
         const auto s = m.instantiate<rcbc::VehicleState>();
-        if (!s)
-          throw std::runtime_error("demonstration bag " + path + ": topic '" + m.getTopic() + "' holds " +
-                                   m.getDataType() + ", expected rcbc/VehicleState");
-        states.push_back({timeOf(s->header, m.getTime()), order++, s});
+        if (!s) throw std::runtime_error(wrongMessageTypeMessage<rcbc::VehicleState>(path, m));
+        states.push_back({timeOf(s->header, m.getTime(), options.clock), order++, s});
+        stamp_offsets.states.push_back(timeOf(s->header, m.getTime(), PairingClock::Header) -
+                                       m.getTime().toSec());
       } else {
         const auto c = m.instantiate<rcbc::VehicleCommand>();
-        if (!c)
-          throw std::runtime_error("demonstration bag " + path + ": topic '" + m.getTopic() + "' holds " +
-                                   m.getDataType() + ", expected rcbc/VehicleCommand");
-        commands.push_back({timeOf(c->header, m.getTime()), order++, c});
+        if (!c) throw std::runtime_error(wrongMessageTypeMessage<rcbc::VehicleCommand>(path, m));
+        commands.push_back({timeOf(c->header, m.getTime(), options.clock), order++, c});
+        stamp_offsets.commands.push_back(timeOf(c->header, m.getTime(), PairingClock::Header) -
+                                         m.getTime().toSec());
       }
     }
   } catch (const rosbag::BagException& e) {
@@ -122,6 +142,30 @@ rcbc::data::DemonstrationDataset readVehicleBag(const std::string& path, const V
     throw std::runtime_error("demonstration bag " + path + ": no messages on the command topic '" +
                              options.command_topic + "' (" + std::to_string(r.states) +
                              " states, none answered)");
+
+  const double offset_gap = median(stamp_offsets.commands) - median(stamp_offsets.states);
+  if (std::abs(offset_gap) > kMixedClockOffset) {
+    const double state_stamp = states.front().msg->header.stamp.toSec();
+    const double command_stamp = commands.front().msg->header.stamp.toSec();
+    std::ostringstream os;
+    os << "states on '" << options.state_topic << "' are stamped in " << clockName(state_stamp) << " (first "
+       << rcbc::formatNumber(state_stamp, 10) << " s), commands on '" << options.command_topic << "' in "
+       << clockName(command_stamp) << " (first " << rcbc::formatNumber(command_stamp, 10) << " s), "
+       << rcbc::formatNumber(std::abs(offset_gap), 4) << " s apart";
+    if (options.clock == PairingClock::Header)
+      throw std::runtime_error(
+          "demonstration bag " + path + ": mixed clocks: " + os.str() +
+          ", so no command can be paired with the state it answered. Record with every node on the "
+          "simulated clock: roslaunch rcbc torcs.launch use_sim_time:=true (its default) before starting the "
+          "drivers, or roslaunch rcbc record_demo.launch; or pair this bag by the time it received each "
+          "message (trainer_node ~pairing_clock receive), which is less exact");
+    r.warnings.push_back("mixed clocks (" + os.str() + "): paired by the time the bag received each message");
+  }
+  if (options.clock == PairingClock::Receive)
+    r.warnings.push_back(
+        "paired by receive time (~pairing_clock receive): a command answers the state received before it "
+        "within the tolerance; the transport's delays, not the stamps, decide, so a late answer may be taken "
+        "for the next state");
 
   auto byTime = [](const auto& a, const auto& b) {
     return a.time < b.time || (a.time == b.time && a.order < b.order);

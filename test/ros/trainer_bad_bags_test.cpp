@@ -20,7 +20,7 @@ TEST(TrainerBadBags, EachBadBagIsNamedAndTheGoodOneIsUsed) {
   ASSERT_TRUE(nh.getParam("/trainer/demonstration_summary", summary));
   ASSERT_EQ(errors.size(), 2u);
   EXPECT_NE(errors[0].find("test/ros/trainer_test_params.yaml"), std::string::npos) << errors[0];
-  EXPECT_NE(errors[0].find("rosbag reindex"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("is not a rosbag file"), std::string::npos) << errors[0];
   EXPECT_NE(errors[0].find("continuing with the other bags"), std::string::npos) << errors[0];
   EXPECT_NE(errors[1].find("/nonexistent/demo.bag: no such file"), std::string::npos) << errors[1];
   EXPECT_EQ(summary, "19 demonstration pairs in 1 episode(s) from 1 of 3 bag(s)");

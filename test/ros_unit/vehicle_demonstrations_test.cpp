@@ -17,6 +17,50 @@
 namespace fs = std::filesystem;
 
 namespace {
+
+// rcbc/VehicleState as an earlier version of the package might have defined it: the same type
+// name, another definition (and md5sum).
+constexpr const char* kOldMd5 = "0123456789abcdef0123456789abcdef";
+struct OldVehicleState {
+  std_msgs::Header header;
+  double angle = 0.0;
+};
+
+}  // namespace
+
+namespace ros::message_traits {
+template <>
+struct MD5Sum<OldVehicleState> {
+  static const char* value() { return kOldMd5; }
+  static const char* value(const OldVehicleState&) { return value(); }
+};
+template <>
+struct DataType<OldVehicleState> {
+  static const char* value() { return "rcbc/VehicleState"; }
+  static const char* value(const OldVehicleState&) { return value(); }
+};
+template <>
+struct Definition<OldVehicleState> {
+  static const char* value() { return "Header header\nfloat64 angle\n"; }
+  static const char* value(const OldVehicleState&) { return value(); }
+};
+template <>
+struct HasHeader<OldVehicleState> : TrueType {};
+}  // namespace ros::message_traits
+
+namespace ros::serialization {
+template <>
+struct Serializer<OldVehicleState> {
+  template <typename Stream, typename T>
+  inline static void allInOne(Stream& stream, T m) {
+    stream.next(m.header);
+    stream.next(m.angle);
+  }
+  ROS_DECLARE_ALLINONE_SERIALIZER
+};
+}  // namespace ros::serialization
+
+namespace {
 fs::path tempDir() {
   const fs::path dir = fs::temp_directory_path() / ("rcbc_vehicle_bag_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -184,6 +228,29 @@ TEST(VehicleDemonstrations, EmptyTopicsAreErrorsNamingTheTopic) {
   }
 }
 
+TEST(VehicleDemonstrations, AnotherDefinitionOfTheSameTypeIsToldApart) {
+  const auto path = (tempDir() / "old_definition.bag").string();
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    OldVehicleState old;
+    old.header.stamp = ros::Time(1.0);
+    bag.write("/vehicle/state", ros::Time(1.0), old);
+    bag.write("/vehicle/command", ros::Time(1.0), answer(state(0, 0.0), 0.0));
+  }
+  try {
+    rcbc_ros::readVehicleBag(path);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("holds rcbc/VehicleState of another definition (md5sum " + std::string(kOldMd5)),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find(ros::message_traits::MD5Sum<rcbc::VehicleState>::value()), std::string::npos) << m;
+    EXPECT_NE(m.find("recorded with another version of the message"), std::string::npos) << m;
+    EXPECT_EQ(m.find("expected rcbc/VehicleState"), std::string::npos) << m;
+  }
+}
+
 TEST(VehicleDemonstrations, MissingCorruptAndUnindexedBagsNameTheFile) {
   const auto missing = (tempDir() / "missing.bag").string();
   EXPECT_THROW(
@@ -204,7 +271,24 @@ TEST(VehicleDemonstrations, MissingCorruptAndUnindexedBagsNameTheFile) {
   } catch (const std::runtime_error& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find(garbage), std::string::npos) << m;
-    EXPECT_NE(m.find("rosbag reindex"), std::string::npos) << m;
+    EXPECT_NE(m.find("is not a rosbag file"), std::string::npos) << m;
+    EXPECT_EQ(m.find("reindex"), std::string::npos) << "reindexing cannot make a bag of it: " << m;
+  }
+  // An empty file and a directory: named as such, without the reindex hint.
+  const auto empty = (tempDir() / "empty.bag").string();
+  std::ofstream{empty};
+  const auto directory = (tempDir() / "a_directory.bag").string();
+  fs::create_directories(directory);
+  for (const auto& [path, needle] : {std::pair<std::string, std::string>{empty, "is empty (0 bytes)"},
+                                     {directory, "is a directory, not a bag file"}}) {
+    try {
+      rcbc_ros::readVehicleBag(path);
+      ADD_FAILURE() << "expected an error for " << path;
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(path + ": " + needle), std::string::npos) << m;
+      EXPECT_EQ(m.find("reindex"), std::string::npos) << m;
+    }
   }
   // A recording cut short: the index at the end is missing.
   const auto full = (tempDir() / "full.bag").string();

@@ -44,6 +44,7 @@ struct TrainerNodeParameters {
   std::string state_topic = "vehicle/state";       // ~state_topic: vehicle bags
   std::string command_topic = "vehicle/command";   // ~command_topic: vehicle bags
   double pairing_tolerance = 0.02;                 // ~pairing_tolerance (s): latest answer to a state
+  std::string pairing_clock = "header";            // ~pairing_clock: header (stamps) or receive (bag time)
   int iterations = 100;               // ~iterations: to run (after a resumed run's own); 0 = until Ctrl-C
   int checkpoint_every = 10;          // ~checkpoint_every: iterations between checkpoints (0: end only)
   std::string checkpoint_dir;         // ~checkpoint_dir: where checkpoints go
@@ -76,7 +77,8 @@ class TrainerNode {
   ~TrainerNode();
 
   // Trains until ~iterations are done, a stop was requested or ROS shuts down; saves the final
-  // checkpoint. Returns the number of iterations run in this call.
+  // checkpoint (a save that fails on the way is reported and retried at the next; the final one
+  // failing throws std::runtime_error with the reason). Returns the number of iterations run.
   int run();
 
   // Async-signal-safe: the loop finishes its iteration, saves and returns.
@@ -93,7 +95,11 @@ class TrainerNode {
   void publishStatus(const rcbc::rl::IterationStats& stats);
   void writeCsv(const rcbc::rl::IterationStats& stats);
   void logProgress(const rcbc::rl::IterationStats& stats, double seconds_per_iteration);
-  std::string saveCheckpoint();  // returns the path written and announced
+  std::string returnText(const rcbc::rl::IterationStats& stats);  // "return 85.3 (2 it ago)"
+  // Returns the path written and announced; "" when the save failed (checkpoint_error_ says why,
+  // the previous checkpoint is kept and training goes on).
+  std::string saveCheckpoint();
+  void reportTorcsDeaths(int iteration);  // TORCS deaths the envs survived, on /rosout
 
   ros::NodeHandle nh_, private_nh_;
   TrainerNodeParameters params_;
@@ -108,6 +114,11 @@ class TrainerNode {
   std::ofstream csv_;
   std::string csv_path_;
   int last_saved_iteration_ = -1;
+  std::string last_good_checkpoint_;
+  std::string checkpoint_error_;  // why the last save failed; "" when it worked
+  double last_return_ = 0.0;      // mean return of the last iteration in which episodes ended
+  int last_return_iteration_ = 0;
+  int torcs_failures_reported_ = 0;
   int last_iteration_ = 0;  // iteration at which run() stops (0: none)
 
   std::mutex mutex_;            // guards the fields below (service thread <-> training thread)

@@ -20,6 +20,7 @@
 // Rewards are stored as 0: behaviour cloning uses observations and actions only.
 #include <map>
 #include <string>
+#include <vector>
 
 #include "rcbc/data/demonstration_dataset.h"
 
@@ -28,11 +29,16 @@ namespace rcbc_ros {
 constexpr const char* kDefaultStateTopic = "vehicle/state";
 constexpr const char* kDefaultCommandTopic = "vehicle/command";
 
+// How a message is timed for pairing: its header.stamp (the exact answer, the default), or the
+// time the bag received it (for a bag whose state and command stamps are on different clocks).
+enum class PairingClock { Header, Receive };
+
 struct VehiclePairingOptions {
   std::string state_topic = kDefaultStateTopic;      // "vehicle/state" also matches "/vehicle/state"
   std::string command_topic = kDefaultCommandTopic;  // likewise
   double tolerance = 0.02;                           // s: latest answer after its state
   double episode_gap = 1.0;                          // s between kept pairs that splits episodes
+  PairingClock clock = PairingClock::Header;
 };
 
 // What reading a vehicle bag kept and skipped.
@@ -45,14 +51,20 @@ struct VehicleBagReport {
   int unpaired_commands = 0;  // commands in no state's window (before the first state, too late, ...)
   int episodes = 0;           // episodes in the dataset
   std::map<std::string, int> skipped_states;  // reason -> number of states skipped for it
+  std::vector<std::string> warnings;          // e.g. paired by receive time (for ROS_WARN)
   int skipped() const;
   // One line: "kept K of S states (E episodes); skipped: N no answering command within 0.02 s, ...".
   std::string summary() const;
 };
 
 // Reads one bag. Throws std::runtime_error naming the file for a missing, corrupt or unindexed
-// bag (with the `rosbag reindex` hint), a topic with no messages, a topic of another type, or a
-// bag from which no pair could be kept (the report is filled before that last throw).
+// bag (with the `rosbag reindex` hint), a topic with no messages, a topic of another type, a bag
+// whose state and command stamps are on different clocks (mixed clocks: simulated time vs wall
+// time, named with the fix; with PairingClock::Receive it is a warning instead), or a bag from
+// which no pair could be kept (the report is filled before that last throw).
+//
+// Mixed clocks are told by each message's stamp minus the time the bag received it: on one
+// clock the median of that offset is about the same for both topics; 10 s apart, they are not.
 rcbc::data::DemonstrationDataset readVehicleBag(const std::string& path,
                                                 const VehiclePairingOptions& options = {},
                                                 VehicleBagReport* report = nullptr);
