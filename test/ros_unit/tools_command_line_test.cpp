@@ -56,8 +56,9 @@ TEST(ToolsCommandLine, PartialNumbersAreRefused) {
       {"rcbc_experiment", {kExperiment, "--jobs", "2.5"}, "2.5"},
       {"rcbc_experiment", {kExperiment, "--seeds", "1,2x"}, "2x"},
       {"rcbc_experiment", {kExperiment, "--seeds", "1,-2"}, "-2"},
-      {"rcbc_record_demo", {kDemo, "--iterations", "3x"}, "3x"},
-      {"rcbc_record_demo", {kDemo, "--seed", "-1"}, "-1"},
+      // --output first: were a number taken after all, nothing is written into the package's bags/.
+      {"rcbc_record_demo", {kDemo, "--output", (kDir / "demo.bag").string(), "--iterations", "3x"}, "3x"},
+      {"rcbc_record_demo", {kDemo, "--output", (kDir / "demo.bag").string(), "--seed", "-1"}, "-1"},
       {"rcbc_drive_report",
        {"--output", (kDir / "report").string(), "--episode-steps", "40OO", "a=b.bag"},
        "40OO"},
@@ -66,13 +67,14 @@ TEST(ToolsCommandLine, PartialNumbersAreRefused) {
        "1e5x"},
   };
   for (const auto& c : cases) {
-    SCOPED_TRACE(c.tool + " " + c.args[1] + " " + c.args.back());
+    SCOPED_TRACE(c.tool + " " + c.args[c.args.size() - 2] + " " + c.args.back());
     const ToolRun r = runTool(c.tool, c.args);
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_TRUE(contains(r.output, c.needle)) << r.output;
     EXPECT_TRUE(contains(r.output, "--help")) << r.output;
   }
   EXPECT_FALSE(fs::exists(kDir / "report")) << "a refused command line wrote its output";
+  EXPECT_FALSE(fs::exists(kDir / "demo.bag")) << "a refused command line wrote its output";
 }
 
 TEST(ToolsCommandLine, UnknownOptionsAndMissingArgumentsAreRefused) {
@@ -94,9 +96,9 @@ TEST(ToolsCommandLine, ValidNumbersAreTaken) {
   // The Grid-World demonstration, written where the test says: the options reached the tool.
   const fs::path bag = kDir / "gridworld_demo.bag";
   const ToolRun r = runTool("rcbc_gridworld_demo",
-                        {"--layout", std::string(RCBC_SOURCE_DIR) + "/config/gridworld/two_doors.txt",
-                         "--path", std::string(RCBC_SOURCE_DIR) + "/config/gridworld/demo_path.txt",
-                         "--output", bag.string(), "__name:=demo"});
+                            {"--layout", std::string(RCBC_SOURCE_DIR) + "/config/gridworld/two_doors.txt",
+                             "--path", std::string(RCBC_SOURCE_DIR) + "/config/gridworld/demo_path.txt",
+                             "--output", bag.string(), "__name:=demo"});
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(bag)) << r.output;
   EXPECT_TRUE(contains(r.output, "wrote 19 transitions")) << r.output;
