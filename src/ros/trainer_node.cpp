@@ -88,6 +88,30 @@ void requireWritableDirectory(const ros::NodeHandle& nh, const std::string& para
                                 "; give a directory this node can write to (nothing was trained)");
 }
 
+// The UDP port of the trainer's own TORCS (~env_options/port, train.launch's port:=), checked
+// here with the name the user gave it: worker i uses port + i.
+int torcsPort(const ros::NodeHandle& nh, const TrainerNodeParameters& p) {
+  const auto it = p.env_options.find("port");
+  if (it == p.env_options.end()) return rcbc::torcs::TorcsLaunchOptions{}.base_port;
+  std::size_t used = 0;
+  long port = -1;
+  try {
+    port = std::stol(it->second, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  const long last = port + p.num_workers - 1;
+  if (used != it->second.size() || port < 1024 || last > 65535)
+    throw std::invalid_argument(
+        "parameter " + nh.resolveName("env_options/port") + " (train.launch port:=) = '" + it->second +
+        "': use a UDP port in 1024.." + std::to_string(65536 - p.num_workers) +
+        (p.num_workers > 1
+             ? " (the " + std::to_string(p.num_workers) + " workers use it and the ports after it)"
+             : std::string()) +
+        " that no bridge or other trainer uses");
+  return static_cast<int>(port);
+}
+
 // TORCS deaths the env survived (it relaunches TORCS itself), summed over the workers' envs.
 int torcsServerFailures(const std::vector<rcbc::envs::Env*>& envs) {
   int failures = 0;
@@ -266,14 +290,10 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
 
   // ~num_workers envs; TORCS ones each start their own TORCS on ports base + i (base: the
   // env_options port, default 3001), so the instances never share a port.
+  const int base_port = params_.env == "torcs" ? torcsPort(private_nh_, params_) : 0;
   for (int i = 0; i < params_.num_workers; ++i) {
     rcbc::envs::EnvOptions options = params_.env_options;
-    if (params_.env == "torcs" && i > 0) {
-      const auto it = options.find("port");
-      const int base =
-          it == options.end() ? rcbc::torcs::TorcsLaunchOptions{}.base_port : std::stoi(it->second);
-      options["port"] = std::to_string(base + i);
-    }
+    if (params_.env == "torcs" && i > 0) options["port"] = std::to_string(base_port + i);
     try {
       auto env = rcbc::envs::makeEnv(params_.env, options, params_.package_dir);
       if (i == 0) {

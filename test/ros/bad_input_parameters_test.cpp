@@ -115,6 +115,16 @@ TEST(BadInputParameters, TrainerRefusesWrongTypesAndMissingRequiredParameters) {
        {},
        {"demonstrations"},
        {"needs demonstrations", "/t_no_demonstrations/demonstrations"}},
+      // The TORCS port under the name the user typed (train.launch port:=), before TORCS starts.
+      {"t_port_low",
+       {{"env", str("torcs")}, {"env_options/port", XmlRpc::XmlRpcValue(80)}},
+       {},
+       {"parameter /t_port_low/env_options/port (train.launch port:=) = '80': use a UDP port in "
+        "1024..65535"}},
+      {"t_port_partial",
+       {{"env", str("torcs")}, {"env_options/port", str("39x1")}, {"num_workers", XmlRpc::XmlRpcValue(2)}},
+       {},
+       {"env_options/port (train.launch port:=) = '39x1'", "1024..65534 (the 2 workers use it"}},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
