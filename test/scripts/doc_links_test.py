@@ -10,10 +10,9 @@ Run by `catkin_make run_tests` (CMakeLists.txt) with --xunit so catkin_test_resu
 """
 import pathlib
 import re
-import sys
-import time
 import unittest
-import xml.etree.ElementTree as ET
+
+import xunit_runner  # beside this file
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
@@ -102,31 +101,5 @@ class DocLinks(unittest.TestCase):
         self.assertEqual(bad, [], "\n".join(bad))
 
 
-def write_xunit(test_ids, result, path, seconds):
-    """A JUnit XML file for catkin_test_results: one testcase per test, failures with their trace."""
-    suite = ET.Element("testsuite", name="doc_links_test", tests=str(result.testsRun),
-                       failures=str(len(result.failures)), errors=str(len(result.errors)), time=f"{seconds:.3f}")
-    bad = {t.id(): ("failure", tb) for t, tb in result.failures}
-    bad.update({t.id(): ("error", tb) for t, tb in result.errors})
-    for test_id in test_ids:
-        case = ET.SubElement(suite, "testcase", classname="DocLinks", name=test_id.rsplit(".", 1)[-1])
-        if test_id in bad:
-            kind, tb = bad[test_id]
-            ET.SubElement(case, kind, message=tb.strip().splitlines()[-1]).text = tb
-    pathlib.Path(path).parent.mkdir(parents=True, exist_ok=True)
-    ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)
-
-
 if __name__ == "__main__":
-    xunit = None
-    if len(sys.argv) == 3 and sys.argv[1] == "--xunit":
-        xunit = sys.argv[2]
-    elif len(sys.argv) != 1:
-        sys.exit("usage: doc_links_test.py [--xunit RESULT.xml]")
-    start = time.monotonic()
-    suite = unittest.defaultTestLoader.loadTestsFromTestCase(DocLinks)
-    test_ids = [t.id() for t in suite]
-    result = unittest.TextTestRunner(verbosity=2).run(suite)
-    if xunit:
-        write_xunit(test_ids, result, xunit, time.monotonic() - start)
-    sys.exit(0 if result.wasSuccessful() else 1)
+    xunit_runner.main(DocLinks, "doc_links_test")

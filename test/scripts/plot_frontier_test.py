@@ -9,11 +9,10 @@ Run by `catkin_make run_tests` (CMakeLists.txt) with --xunit so catkin_test_resu
 import csv
 import pathlib
 import subprocess
-import sys
 import tempfile
-import time
 import unittest
-import xml.etree.ElementTree as ET
+
+import xunit_runner  # beside this file
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 PLOT_FRONTIER = REPO / "scripts/plot_frontier"
@@ -114,31 +113,5 @@ class PlotFrontierCheck(unittest.TestCase):
         self.assertNotIn("laps", out)
 
 
-def write_xunit(test_ids, result, path, seconds):
-    """A JUnit XML file for catkin_test_results: one testcase per test, failures with their trace."""
-    suite = ET.Element("testsuite", name="plot_frontier_test", tests=str(result.testsRun),
-                       failures=str(len(result.failures)), errors=str(len(result.errors)), time=f"{seconds:.3f}")
-    bad = {t.id(): ("failure", tb) for t, tb in result.failures}
-    bad.update({t.id(): ("error", tb) for t, tb in result.errors})
-    for test_id in test_ids:
-        case = ET.SubElement(suite, "testcase", classname="PlotFrontierCheck", name=test_id.rsplit(".", 1)[-1])
-        if test_id in bad:
-            kind, tb = bad[test_id]
-            ET.SubElement(case, kind, message=tb.strip().splitlines()[-1]).text = tb
-    pathlib.Path(path).parent.mkdir(parents=True, exist_ok=True)
-    ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)
-
-
 if __name__ == "__main__":
-    xunit = None
-    if len(sys.argv) == 3 and sys.argv[1] == "--xunit":
-        xunit = sys.argv[2]
-    elif len(sys.argv) != 1:
-        sys.exit("usage: plot_frontier_test.py [--xunit RESULT.xml]")
-    start = time.monotonic()
-    suite = unittest.defaultTestLoader.loadTestsFromTestCase(PlotFrontierCheck)
-    test_ids = [t.id() for t in suite]  # before the run: a suite lets go of its tests as they finish
-    result = unittest.TextTestRunner(verbosity=2).run(suite)
-    if xunit:
-        write_xunit(test_ids, result, xunit, time.monotonic() - start)
-    sys.exit(0 if result.wasSuccessful() else 1)
+    xunit_runner.main(PlotFrontierCheck, "plot_frontier_test")
