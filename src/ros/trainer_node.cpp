@@ -479,19 +479,21 @@ void TrainerNode::writeCsv(const rcbc::rl::IterationStats& s) {
   csv_ << rcbc::rl_io::iterationCsvRow(s) << "\n" << std::flush;
 }
 
-std::string TrainerNode::returnText(const rcbc::rl::IterationStats& s) {
-  // Long episodes span iterations: show the mean return of the last iteration in which
-  // episodes ended, and how long ago that was, rather than "nan" in between.
-  if (s.episodes > 0) {
-    last_return_ = s.mean_episode_return;
-    last_return_iteration_ = s.iteration;
-  }
-  if (last_return_iteration_ == 0) return "return - (no episode ended yet)";
-  const int ago = s.iteration - last_return_iteration_;
-  return "return " + formatNumber(last_return_, 5) + (ago ? " (" + std::to_string(ago) + " it ago)" : "");
+void LastEpisodeReturn::update(int iteration, int episodes, double mean_return) {
+  if (episodes <= 0) return;
+  mean_return_ = mean_return;
+  iteration_ = iteration;
+}
+
+std::string LastEpisodeReturn::text(int iteration) const {
+  if (iteration_ == 0) return "return - (no episode ended yet)";
+  const int ago = iteration - iteration_;
+  return "return " + rcbc::formatFixed(mean_return_, 1) +
+         (ago > 0 ? " (" + std::to_string(ago) + " it ago)" : "");
 }
 
 void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_per_iteration) {
+  last_return_.update(s.iteration, s.episodes, s.mean_episode_return);
   const std::string of = last_iteration_ ? "/" + std::to_string(last_iteration_) : "";
   const double left = last_iteration_ ? (last_iteration_ - s.iteration) * seconds_per_iteration : NAN;
   // An alpha-conditioned run has one multiplier per listed alpha: show each, since the mean
@@ -505,9 +507,10 @@ void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_
       "trainer: it %d%s | steps %lld | %s | lambda %s | constraint %s | alpha %s%s | %.0f steps/s | "
       "%s "
       "left",
-      s.iteration, of.c_str(), s.env_steps, returnText(s).c_str(), formatNumber(s.lambda, 4).c_str(),
-      formatNumber(s.constraint, 4).c_str(), formatNumber(s.alpha, 3).c_str(), per_alpha.c_str(),
-      s.steps_per_second, params_.iterations ? duration(left).c_str() : "unlimited, Ctrl-C to stop,");
+      s.iteration, of.c_str(), s.env_steps, last_return_.text(s.iteration).c_str(),
+      formatNumber(s.lambda, 4).c_str(), formatNumber(s.constraint, 4).c_str(),
+      formatNumber(s.alpha, 3).c_str(), per_alpha.c_str(), s.steps_per_second,
+      params_.iterations ? duration(left).c_str() : "unlimited, Ctrl-C to stop,");
 }
 
 std::string TrainerNode::saveCheckpoint() {

@@ -68,6 +68,19 @@ TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh);
 std::vector<std::string> expandDemonstrationPaths(const std::vector<std::string>& entries,
                                                   const std::string& package_dir);
 
+// The progress line's return. Long episodes span iterations (TORCS: 4000 steps, iterations of
+// 2048), so an iteration in which none ended shows the last mean return with its age rather
+// than "nan": "return 85.3", "return 85.3 (2 it ago)", "return - (no episode ended yet)".
+class LastEpisodeReturn {
+ public:
+  void update(int iteration, int episodes, double mean_return);
+  std::string text(int iteration) const;
+
+ private:
+  double mean_return_ = 0.0;
+  int iteration_ = 0;  // 0: no episode has ended yet
+};
+
 class TrainerNode {
  public:
   // Reads and checks the parameters, loads the demonstrations, builds env and trainer,
@@ -95,7 +108,6 @@ class TrainerNode {
   void publishStatus(const rcbc::rl::IterationStats& stats);
   void writeCsv(const rcbc::rl::IterationStats& stats);
   void logProgress(const rcbc::rl::IterationStats& stats, double seconds_per_iteration);
-  std::string returnText(const rcbc::rl::IterationStats& stats);  // "return 85.3 (2 it ago)"
   // Returns the path written and announced; "" when the save failed (checkpoint_error_ says why,
   // the previous checkpoint is kept and training goes on).
   std::string saveCheckpoint();
@@ -116,8 +128,7 @@ class TrainerNode {
   int last_saved_iteration_ = -1;
   std::string last_good_checkpoint_;
   std::string checkpoint_error_;  // why the last save failed; "" when it worked
-  double last_return_ = 0.0;      // mean return of the last iteration in which episodes ended
-  int last_return_iteration_ = 0;
+  LastEpisodeReturn last_return_;
   int torcs_failures_reported_ = 0;
   int last_iteration_ = 0;  // iteration at which run() stops (0: none)
 
