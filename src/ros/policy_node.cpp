@@ -23,6 +23,7 @@ namespace rcbc_ros {
 namespace {
 
 constexpr const char* kWhere = "config/policy.yaml or the launch file";
+constexpr double kCommandListenerWait = 5.0;  // s (wall) for a subscriber of the commands at start
 
 using rcbc::formatNumber;
 
@@ -141,6 +142,16 @@ PolicyNode::PolicyNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
 
   command_pub_ = nh_.advertise<rcbc::VehicleCommand>(params_.command_topic, 10);
   status_pub_ = private_nh_.advertise<rcbc::PolicyStatus>("status", 1, true);
+  // States are subscribed only once the bridge listens to the commands: it starts the race when
+  // the states have their subscribers, and answers that cannot reach it yet would leave the car
+  // held at the grid for as long as the connection takes, a time that depends on the load.
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kCommandListenerWait);
+  while (command_pub_.getNumSubscribers() == 0 && ros::ok() && ros::WallTime::now() < give_up)
+    ros::WallDuration(0.005).sleep();
+  if (command_pub_.getNumSubscribers() == 0)
+    ROS_WARN(
+        "policy: nobody listens on %s after %.0f s (is torcs_bridge_node running?); answering states anyway",
+        command_pub_.getTopic().c_str(), kCommandListenerWait);
   state_sub_ = nh_.subscribe(params_.state_topic, 10, &PolicyNode::stateCallback, this,
                              ros::TransportHints().tcpNoDelay());
   if (!params_.checkpoint_topic.empty())
