@@ -13,7 +13,7 @@
   <arg name="headless" default="true" doc="true: console mode, no display; false: TORCS window (needs DISPLAY)"/>
   <arg name="port" default="3001" doc="SCR UDP port; 0: any free port"/>
   <arg name="real_time_factor" default="1.0" doc="cap on simulated/wall speed: 1 = real time (to watch), 0 = as fast as possible"/>
-  <arg name="sync_command_wait" default="1.0" doc="s (wall): how long the bridge waits for the policy's answer to each state; long enough that a busy machine does not make the policy act a tick late (0.2 s was not always: one late answer in a lap with the CPU busy), so the drive does not depend on the load (late answers are counted on /diagnostics)"/>
+  <arg name="sync_command_wait" default="1.0" doc="s (wall): how long the bridge waits for the policy's answer to each state; long enough that a busy machine does not make the policy act a tick late, so the drive does not depend on the load (late answers are counted on /diagnostics)"/>
   <arg name="exit_at_race_end" default="true" doc="true: end the launch when the race ends"/>
   <arg name="respawn" default="true" doc="restart policy_node (and the bridge, unless exit_at_race_end) when it dies while roscore lives; after roscore itself went away (exit status 3) restart the whole launch"/>
 

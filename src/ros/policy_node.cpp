@@ -152,8 +152,6 @@ PolicyNode::PolicyNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     ROS_WARN(
         "policy: nobody listens on %s after %.0f s (is torcs_bridge_node running?); answering states anyway",
         command_pub_.getTopic().c_str(), kCommandListenerWait);
-  state_sub_ = nh_.subscribe(params_.state_topic, 10, &PolicyNode::stateCallback, this,
-                             ros::TransportHints().tcpNoDelay());
   if (!params_.checkpoint_topic.empty())
     checkpoint_sub_ = nh_.subscribe(params_.checkpoint_topic, 10, &PolicyNode::checkpointCallback, this);
   reload_srv_ = private_nh_.advertiseService("reload", &PolicyNode::reloadCallback, this);
@@ -164,6 +162,11 @@ PolicyNode::PolicyNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   ROS_INFO("policy: driving with %s (alpha %s, %s), %s -> %s", active_->path.c_str(),
            formatNumber(alpha_).c_str(), active_->alpha_conditioned() ? "alpha-conditioned" : "fixed alpha",
            params_.state_topic.c_str(), params_.command_topic.c_str());
+  // Last, right before the caller spins: the first state (the race starts at this subscription)
+  // is answered at once, not after the service registrations above, which a loaded machine can
+  // stretch beyond the bridge's wait.
+  state_sub_ = nh_.subscribe(params_.state_topic, 10, &PolicyNode::stateCallback, this,
+                             ros::TransportHints().tcpNoDelay());
 }
 
 void PolicyNode::activate(std::shared_ptr<LoadedPolicy> policy) {

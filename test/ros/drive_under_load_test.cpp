@@ -4,6 +4,7 @@
 // wait for an answer. (With the bridge's own 0.02 s wait a loaded machine made the policy act a
 // tick late and the lap time varied.)
 #include <gtest/gtest.h>
+#include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 #include <ros/ros.h>
 
@@ -29,22 +30,10 @@ struct Drive {
   double lap_time = 0.0;                // s, simulated: last_lap_time once the first lap is done
   long long waits_expired = -1;         // the bridge's latest /diagnostics value
   long long waits_expired_at_lap = -1;  // ... once the lap was done, before the launch was stopped
+  double last_stamp = 0.0;              // s, simulated: the latest state seen
+  double first_expired_by = -1.0;       // s, simulated: latest state when an expired wait was first reported
   std::string output;
 };
-
-// Whether node `node` subscribes `topic`, from the master's system state.
-bool subscribes(const std::string& node, const std::string& topic) {
-  XmlRpc::XmlRpcValue args, result, payload;
-  args[0] = ros::this_node::getName();
-  if (!ros::master::execute("getSystemState", args, result, payload, false)) return false;
-  XmlRpc::XmlRpcValue& subscribers = payload[1];
-  for (int i = 0; i < subscribers.size(); ++i) {
-    if (static_cast<std::string>(subscribers[i][0]) != topic) continue;
-    for (int k = 0; k < subscribers[i][1].size(); ++k)
-      if (static_cast<std::string>(subscribers[i][1][k]) == node) return true;
-  }
-  return false;
-}
 
 // One drive.launch until its first lap is done (2 laps, so the first one's time is in many
 // states), then stopped.
@@ -57,22 +46,37 @@ Drive drive(const std::string& name, const std::string& real_time_factor) {
         std::lock_guard<std::mutex> lock(m);
         for (const auto& status : a->status)
           for (const auto& kv : status.values)
-            if (kv.key == "waits expired") d.waits_expired = std::stoll(kv.value);
+            if (kv.key == "waits expired") {
+              d.waits_expired = std::stoll(kv.value);
+              if (d.waits_expired > 0 && d.first_expired_by < 0) d.first_expired_by = d.last_stamp;
+            }
       });
   const std::string policy = std::string(RCBC_SOURCE_DIR) + "/test/data/torcs_lap_policy.ckpt";
   NodeProcess launch("roslaunch",
                      {"rcbc", "drive.launch", "policy:=" + policy, "laps:=2", "port:=0",
                       "real_time_factor:=" + real_time_factor, "respawn:=false"},
                      (kDir / (name + ".log")).string());
-  // The states are subscribed once policy_node has subscribed them: the bridge starts the race
-  // at its first subscriber of the states (drive.launch: wait_for_subscribers 1), the driver.
-  const ros::WallTime connect_by = ros::WallTime::now() + ros::WallDuration(60);
-  while (!subscribes("/policy", "/vehicle/state") && launch.running() && ros::WallTime::now() < connect_by)
-    ros::WallDuration(0.02).sleep();
+  // The states are subscribed once the race runs: the bridge starts it at the first subscriber of
+  // the states (drive.launch: wait_for_subscribers 1), which must be the driver, not this test.
+  // The actions it applies (not counted as subscribers of the states) say that it started.
+  bool started = false;
+  ros::Subscriber applied_sub = nh.subscribe<rcbc::VehicleCommand>(
+      "vehicle/applied_command", 10, [&](const rcbc::VehicleCommand::ConstPtr&) {
+        std::lock_guard<std::mutex> lock(m);
+        started = true;
+      });
+  auto raceStarted = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    return started;
+  };
+  const ros::WallTime start_by = ros::WallTime::now() + ros::WallDuration(60);
+  while (!raceStarted() && launch.running() && ros::WallTime::now() < start_by)
+    ros::WallDuration(0.01).sleep();
   ros::Subscriber state_sub =
       nh.subscribe<rcbc::VehicleState>("vehicle/state", 1000, [&](const rcbc::VehicleState::ConstPtr& s) {
         std::lock_guard<std::mutex> lock(m);
         if (d.lap_time == 0.0 && s->last_lap_time > 0.0) d.lap_time = s->last_lap_time;
+        d.last_stamp = s->header.stamp.toSec();
       });
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(200);
   auto lapped = [&] {
@@ -88,6 +92,7 @@ Drive drive(const std::string& name, const std::string& real_time_factor) {
   launch.signalGroup(SIGINT);
   EXPECT_TRUE(launch.waitExit(30).has_value()) << name << ": drive.launch did not stop";
   state_sub.shutdown();
+  applied_sub.shutdown();
   diagnostics_sub.shutdown();
   std::lock_guard<std::mutex> lock(m);
   d.output = launch.output();
@@ -110,8 +115,12 @@ TEST(DriveUnderLoad, SameLapTimeWithTheCpuBusy) {
   burners.clear();  // killed
 
   EXPECT_EQ(busy.lap_time, quiet.lap_time) << "quiet:\n" << quiet.output << "\nbusy:\n" << busy.output;
-  EXPECT_EQ(quiet.waits_expired_at_lap, 0) << quiet.output;
-  EXPECT_EQ(busy.waits_expired_at_lap, 0) << busy.output;
+  EXPECT_EQ(quiet.waits_expired_at_lap, 0)
+      << "first reported by simulated time " << quiet.first_expired_by << " s\n"
+      << quiet.output;
+  EXPECT_EQ(busy.waits_expired_at_lap, 0)
+      << "first reported by simulated time " << busy.first_expired_by << " s\n"
+      << busy.output;
   fs::remove_all(kDir);
 }
 
