@@ -14,6 +14,7 @@
 
 #include "node_process.h"
 #include "rcbc/ros/vehicle_demonstrations.h"
+#include "vehicle_test_states.h"
 
 namespace fs = std::filesystem;
 
@@ -22,19 +23,7 @@ namespace {
 const fs::path kDir = fs::temp_directory_path() / ("rcbc_mixed_clock_bag_" + std::to_string(::getpid()));
 constexpr int kTicks = 80;
 
-rcbc::VehicleState state(int k) {
-  rcbc::VehicleState s;
-  s.header.stamp = ros::Time(0.02 * (k + 1));  // the bridge's simulated time of tick k + 1
-  s.header.frame_id = "base_link";
-  s.tick = k + 1;
-  s.speed_x = 10.0;
-  s.track_edges.assign(19, 50.0);
-  s.wheel_spin.assign(4, 30.0);
-  s.rpm = 4000;
-  s.gear = 2;
-  s.distance_raced = 0.2 * k;
-  return s;
-}
+rcbc::VehicleState state(int k) { return straightDriveState(k, 10.0); }
 
 rcbc::VehicleCommand command(const std_msgs::Header& header) {
   rcbc::VehicleCommand c;
