@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "node_process.h"
+#include "rostest_main.h"
 
 namespace fs = std::filesystem;
 
@@ -126,11 +127,4 @@ TEST(DriveUnderLoad, SameLapTimeWithTheCpuBusy) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "drive_under_load_test");
-  ros::NodeHandle nh;
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return runRostests(argc, argv, "drive_under_load_test", 2); }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "node_process.h"
+#include "rostest_main.h"
 
 namespace fs = std::filesystem;
 
@@ -109,9 +110,4 @@ TEST_F(LaunchAfterLaunch, DemonstrationsAsAYamlListThenTheConfigsOwn) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "launch_after_launch_test");
-  ros::NodeHandle nh;
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return runRostests(argc, argv, "launch_after_launch_test"); }

@@ -14,6 +14,7 @@
 
 #include "node_process.h"
 #include "rcbc/ros/vehicle_demonstrations.h"
+#include "rostest_main.h"
 #include "vehicle_test_states.h"
 
 namespace fs = std::filesystem;
@@ -119,9 +120,4 @@ TEST_F(MixedClockBag, StampsOnOneClockPairByTheirStamps) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "mixed_clock_bag_test");
-  ros::NodeHandle nh;
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return runRostests(argc, argv, "mixed_clock_bag_test"); }

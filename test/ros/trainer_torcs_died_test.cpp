@@ -13,6 +13,7 @@
 
 #include "../bench/proc_scan.h"
 #include "node_process.h"
+#include "rostest_main.h"
 #include "trainer_status_recorder.h"
 
 namespace fs = std::filesystem;
@@ -51,11 +52,4 @@ TEST(TrainerTorcsDied, DeathIsReportedOnRosoutAndTrainingGoesOn) {
   fs::remove(log);
 }
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "trainer_torcs_died_test");
-  ros::NodeHandle nh;
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return runRostests(argc, argv, "trainer_torcs_died_test"); }

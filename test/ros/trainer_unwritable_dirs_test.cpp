@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "node_process.h"
+#include "rostest_main.h"
 #include "trainer_status_recorder.h"
 
 namespace fs = std::filesystem;
@@ -144,11 +145,4 @@ TEST_F(TrainerUnwritableDirs, FailedCheckpointWriteKeepsTrainingAndIsRetriedAtTh
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "trainer_unwritable_dirs_test");
-  ros::NodeHandle nh;
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return runRostests(argc, argv, "trainer_unwritable_dirs_test"); }
