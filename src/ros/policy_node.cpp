@@ -207,7 +207,7 @@ void PolicyNode::stateCallback(const rcbc::VehicleState::ConstPtr& msg) {
     cmd.steering = action[0];
     cmd.throttle = action[1];
     cmd.brake = action[2];
-    cmd.gear = static_cast<std::int8_t>(rcbc::envs::torcsAutomaticGear(scr));
+    cmd.gear = 0;  // the bridge's gearbox shifts: the one TorcsEnv trained with
   }
   cmd.clutch = 0.0;
   command_pub_.publish(cmd);

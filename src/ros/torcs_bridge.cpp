@@ -32,17 +32,12 @@ using rcbc::torcs::ScrState;
 
 namespace {
 
-constexpr double kTickSeconds = 0.02;                 // one SCR game tick of simulated time
-constexpr std::uint64_t kMinTicksBetweenShifts = 10;  // the gearbox needs time to engage
+constexpr double kTickSeconds = 0.02;  // one SCR game tick of simulated time
 // A TORCS launched here is checked for having died this often while no state comes (s, wall).
 constexpr double kDeathCheckPeriod = 0.1;
 // roscore lost: brake until the car is this slow (m/s), for at most this long (s, wall).
 constexpr double kStandstill_mps = 0.1;
 constexpr double kMasterLossBrakeLimit = 10.0;
-// A vehicle/command publisher counts as present for command_timeout of simulated time or this
-// long of wall time, whichever is longer: at hundreds of times real time a driver's answers
-// arrive in bursts further apart than command_timeout of simulated time.
-constexpr double kPublisherMemoryWall = 0.5;
 
 std::string describeExit(const rcbc::torcs::TorcsExit& e) {
   if (e.signaled) {
@@ -115,7 +110,8 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
     : nh_(nh),
       private_nh_(private_nh),
       params_(readTorcsBridgeParameters(private_nh)),
-      updater_(nh, private_nh) {
+      updater_(nh, private_nh),
+      arbiter_(rcbc::torcs::CommandArbiterConfig{params_.command_timeout, 0.5, params_.timeout_brake}) {
   state_pub_ = nh_.advertise<rcbc::VehicleState>("vehicle/state", 100);
   applied_pub_ = nh_.advertise<rcbc::VehicleCommand>("vehicle/applied_command", 100);
   if (params_.publish_clock) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 100);
@@ -147,6 +143,12 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
     lo.graphics = !params_.headless;
     lo.base_port = params_.port;  // one car, robot idx 0
     lo.synchronous = params_.synchronous;
+    // The bridge checks and clamps every command itself: anything else reaching TORCS is a
+    // bug, which the strict module shows (the car brakes, the module logs it).
+    lo.strict_actions = true;
+    // The bridge answers every state; a longer stall (a loaded machine) keeps the race
+    // synchronous rather than running on in timed mode after the stock 1 s.
+    lo.client_timeout_s = 5.0;
     lo.validate();  // throws naming the option
     launcher_ = std::make_unique<rcbc::torcs::TorcsLauncher>(lo);
   }
@@ -171,35 +173,20 @@ TorcsBridge::~TorcsBridge() {
 
 void TorcsBridge::commandCallback(const ros::MessageEvent<rcbc::VehicleCommand const>& event) {
   const rcbc::VehicleCommand::ConstPtr& msg = event.getConstMessage();
-  ScrAction action;
-  std::string reason;
-  const CommandCheck check = checkCommand(*msg, action, &reason);
   std::lock_guard<std::mutex> lock(mutex_);
-  ++counters_.commands;
   if (dropping_commands_) {
     // No car to command: nothing of it may carry over into the relaunched race.
     ++counters_.dropped_while_down;
     return;
   }
-  has_command_ = true;
-  command_receipt_sim_s_ = published_sim_s_;
-  command_receipt_wall_ = ros::WallTime::now();
-  publishers_[event.getPublisherName()] = {published_sim_s_, command_receipt_wall_};
-  if (check == CommandCheck::Rejected) {
-    ++counters_.rejected_commands;
-    last_reject_reason_ = reason;
-    command_valid_ = false;  // the watchdog holds the car until a valid command comes
-    ROS_WARN_THROTTLE(1.0, "vehicle/command rejected: %s (%llu rejected so far); braking", reason.c_str(),
-                      static_cast<unsigned long long>(counters_.rejected_commands));
-  } else {
-    if (check == CommandCheck::Clamped) {
-      ++counters_.clamped_commands;
-      last_clamp_reason_ = reason;
-      ROS_WARN_THROTTLE(5.0, "vehicle/command clamped: %s", reason.c_str());
-    }
-    command_action_ = action;
-    command_valid_ = true;
-  }
+  const CommandCheck check = arbiter_.receive(toDriveCommand(*msg), event.getPublisherName(),
+                                              published_sim_s_, ros::WallTime::now().toSec());
+  if (check == CommandCheck::Rejected)
+    ROS_WARN_THROTTLE(1.0, "vehicle/command rejected: %s (%llu rejected so far); braking",
+                      arbiter_.lastRejectReason().c_str(),
+                      static_cast<unsigned long long>(arbiter_.counters().rejected));
+  else if (check == CommandCheck::Clamped)
+    ROS_WARN_THROTTLE(5.0, "vehicle/command clamped: %s", arbiter_.lastClampReason().c_str());
   if (awaiting_answer_ && msg->header.stamp >= awaited_stamp_) {
     answered_ = true;
     answer_cv_.notify_all();
@@ -320,65 +307,27 @@ void TorcsBridge::waitForAnswer(const ros::Time&) {
 }
 
 ScrAction TorcsBridge::chooseAction(const ScrState& state, const ros::Time& now) {
-  ScrAction action;
-  bool hold = true;
+  rcbc::torcs::CommandArbiter::Decision d;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     awaiting_answer_ = false;
-    last_command_age_s_ = has_command_ ? now.toSec() - command_receipt_sim_s_ : -1.0;
-    // A command received before the first state has receipt time -1: it counts as stale.
-    // Two controllers at once (e.g. teleop and the policy) would take turns at the wheel:
-    // brake until only one has been heard for command_timeout.
-    std::string heard;
-    int recent = 0;
-    const ros::WallTime wall_now = ros::WallTime::now();
-    for (auto it = publishers_.begin(); it != publishers_.end();) {
-      if (now.toSec() - it->second.first > params_.command_timeout + 1e-9 &&
-          (wall_now - it->second.second).toSec() > kPublisherMemoryWall) {
-        it = publishers_.erase(it);
-        continue;
-      }
-      heard += (recent++ ? ", " : "") + it->first;
-      ++it;
-    }
-    const bool conflict = recent > 1;
-    if (conflict && conflict_.empty())
+    // Two controllers at once (e.g. teleop and the policy) would take turns at the wheel: the
+    // arbiter holds the car until only one is heard. roscore gone: hold it whatever comes.
+    d = arbiter_.decide(now.toSec(), ros::WallTime::now().toSec(), state.gear, master_watch_->lost());
+  }
+  if (d.conflict_changed) {
+    report_now_ = true;  // operators see it at once
+    if (d.conflict)
       ROS_ERROR(
-          "torcs_bridge: vehicle/command from %d publishers at once (%s): braking until only one is heard "
-          "for %.2f s (simulated) and %.1f s (wall)",
-          recent, heard.c_str(), params_.command_timeout, kPublisherMemoryWall);
-    else if (!conflict && !conflict_.empty())
-      ROS_WARN("torcs_bridge: only one vehicle/command publisher left (%s): following it", heard.c_str());
-    if (conflict != !conflict_.empty()) report_now_ = true;  // operators see it at once
-    conflict_ = conflict ? heard : "";
-    if (conflict) ++counters_.conflict_actions;
-    if (has_command_ && command_valid_ && command_receipt_sim_s_ >= 0 && !conflict &&
-        last_command_age_s_ <= params_.command_timeout + 1e-9 && !master_watch_->lost()) {
-      action = command_action_;
-      hold = false;
-    }
-    watchdog_active_ = hold;
-    if (hold) ++counters_.watchdog_actions;
+          "torcs_bridge: vehicle/command from more than one publisher at once (%s): braking until only one "
+          "is heard for %.2f s (simulated) and %.1f s (wall)",
+          d.heard.c_str(), params_.command_timeout, arbiter_.config().publisher_memory_wall_s);
+    else
+      ROS_WARN("torcs_bridge: only one vehicle/command publisher left (%s): following it", d.heard.c_str());
   }
-  const int engaged = std::clamp(state.gear, kMinGear, kMaxGear);
-  if (hold) return safeAction(params_.timeout_brake, engaged);
-  if (params_.automatic_gear && action.gear == 0) {
-    const std::uint64_t tick = state.has_tick ? state.tick : own_tick_;
-    if (!has_gear_ || tick < last_shift_tick_) {
-      has_gear_ = true;
-      gear_ = engaged;
-      last_shift_tick_ = tick;
-    }
-    if (tick - last_shift_tick_ >= kMinTicksBetweenShifts || gear_ < 1) {
-      const int wanted = automaticGear(engaged, state.engine_rpm);
-      if (wanted != gear_) {
-        gear_ = wanted;
-        last_shift_tick_ = tick;
-      }
-    }
-    action.gear = gear_;
-  }
-  return action;
+  if (!d.held && params_.automatic_gear && d.action.gear == 0)
+    d.action.gear = gearbox_.gearFor(state, own_tick_);
+  return d.action;
 }
 
 void TorcsBridge::paceRealTime(const ros::Time& sim_now) {
@@ -418,7 +367,7 @@ void TorcsBridge::performRestart() {
   }
   ROS_INFO("torcs_bridge: ~restart: %s", message.c_str());
   std::lock_guard<std::mutex> lock(mutex_);
-  has_command_ = false;  // the new race starts expired, like the first one
+  arbiter_.expire(false);  // the new race starts expired, like the first one
   restart_requested_ = false;
   restart_done_ = true;
   restart_ok_ = ok;
@@ -440,9 +389,8 @@ bool TorcsBridge::recoverFromTorcsDeath(std::uint64_t race_ticks, int pid) {
     // braked (inputs start expired) until a fresh command arrives.
     std::lock_guard<std::mutex> lock(mutex_);
     dropping_commands_ = true;
-    has_command_ = false;
+    arbiter_.expire(true);
     awaiting_answer_ = false;
-    publishers_.clear();
   }
   link_state_ = "TORCS died: " + last_torcs_death_ + "; relaunching";
   ROS_ERROR("torcs_bridge: %s; relaunching it (TORCS log tail: %s)", last_torcs_death_.c_str(),
@@ -677,32 +625,33 @@ void TorcsBridge::diagnoseRate(diagnostic_updater::DiagnosticStatusWrapper& stat
 
 void TorcsBridge::diagnoseCommands(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!conflict_.empty())
+  const rcbc::torcs::CommandArbiterCounters& c = arbiter_.counters();
+  if (!arbiter_.conflict().empty())
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
-                 "vehicle/command from more than one publisher (" + conflict_ + "): braking");
+                 "vehicle/command from more than one publisher (" + arbiter_.conflict() + "): braking");
   else if (dropping_commands_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "TORCS gone: commands dropped");
-  else if (!has_command_)
+  else if (!arbiter_.hasCommand())
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no command yet: braking");
-  else if (!command_valid_)
+  else if (!arbiter_.commandValid())
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "latest command rejected (non-finite): braking");
-  else if (watchdog_active_)
+  else if (arbiter_.watchdogActive())
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "command timed out: braking");
-  else if (counters_.rejected_commands > 0)
+  else if (c.rejected > 0)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "commands flowing; some were rejected");
   else
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "commands flowing");
-  stat.add("command age (s, simulated time)", last_command_age_s_);
+  stat.add("command age (s, simulated time)", arbiter_.commandAge());
   stat.add("command timeout (s, simulated time)", params_.command_timeout);
-  stat.add("watchdog holding the car", watchdog_active_ ? "yes" : "no");
-  stat.add("commands received", counters_.commands);
-  stat.add("rejected commands", counters_.rejected_commands);
-  if (!last_reject_reason_.empty()) stat.add("last rejection", last_reject_reason_);
-  stat.add("clamped commands", counters_.clamped_commands);
-  if (!last_clamp_reason_.empty()) stat.add("last clamp", last_clamp_reason_);
-  stat.add("watchdog actions", counters_.watchdog_actions);
-  stat.add("actions braked for a publisher conflict", counters_.conflict_actions);
-  if (!conflict_.empty()) stat.add("conflicting publishers", conflict_);
+  stat.add("watchdog holding the car", arbiter_.watchdogActive() ? "yes" : "no");
+  stat.add("commands received", c.commands + counters_.dropped_while_down);
+  stat.add("rejected commands", c.rejected);
+  if (!arbiter_.lastRejectReason().empty()) stat.add("last rejection", arbiter_.lastRejectReason());
+  stat.add("clamped commands", c.clamped);
+  if (!arbiter_.lastClampReason().empty()) stat.add("last clamp", arbiter_.lastClampReason());
+  stat.add("watchdog actions", c.watchdog_actions);
+  stat.add("actions braked for a publisher conflict", c.conflict_actions);
+  if (!arbiter_.conflict().empty()) stat.add("conflicting publishers", arbiter_.conflict());
   stat.add("commands dropped while TORCS was gone", counters_.dropped_while_down);
   stat.add("answers within sync_command_wait", counters_.answered_in_time);
   stat.add("waits expired", counters_.answer_waits_expired);

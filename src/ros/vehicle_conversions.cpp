@@ -62,78 +62,18 @@ ScrState fromMsg(const rcbc::VehicleState& msg) {
   return s;
 }
 
-const char* toString(CommandCheck check) {
-  switch (check) {
-    case CommandCheck::Accepted:
-      return "accepted";
-    case CommandCheck::Clamped:
-      return "clamped";
-    case CommandCheck::Rejected:
-      return "rejected";
-  }
-  return "?";
+rcbc::torcs::DriveCommand toDriveCommand(const rcbc::VehicleCommand& command) {
+  rcbc::torcs::DriveCommand c;
+  c.steering = command.steering;
+  c.throttle = command.throttle;
+  c.brake = command.brake;
+  c.clutch = command.clutch;
+  c.gear = command.gear;
+  return c;
 }
-
-namespace {
-
-// Clamps `value` into [lo, hi]; notes the first clamped field.
-double clampField(double value, double lo, double hi, const char* name, bool& clamped, std::string* reason) {
-  if (value >= lo && value <= hi) return value;
-  if (!clamped && reason)
-    *reason = std::string(name) + " " + std::to_string(value) + " outside [" + std::to_string(lo) + ", " +
-              std::to_string(hi) + "]";
-  clamped = true;
-  return std::clamp(value, lo, hi);
-}
-
-}  // namespace
 
 CommandCheck checkCommand(const rcbc::VehicleCommand& command, ScrAction& action, std::string* reason) {
-  // isfinite first: NaN compares false with everything, so a range check alone lets it through.
-  const struct {
-    const char* name;
-    double value;
-  } fields[] = {{"steering", command.steering},
-                {"throttle", command.throttle},
-                {"brake", command.brake},
-                {"clutch", command.clutch}};
-  for (const auto& f : fields) {
-    if (!std::isfinite(f.value)) {
-      if (reason) *reason = std::string(f.name) + " is not finite (" + std::to_string(f.value) + ")";
-      return CommandCheck::Rejected;
-    }
-  }
-  bool clamped = false;
-  if (reason) reason->clear();
-  action.steering = clampField(command.steering, -1.0, 1.0, "steering", clamped, reason);
-  action.throttle = clampField(command.throttle, 0.0, 1.0, "throttle", clamped, reason);
-  action.brake = clampField(command.brake, 0.0, 1.0, "brake", clamped, reason);
-  action.clutch = clampField(command.clutch, 0.0, 1.0, "clutch", clamped, reason);
-  action.gear = static_cast<int>(clampField(command.gear, kMinGear, kMaxGear, "gear", clamped, reason));
-  action.focus_deg = 0.0;
-  action.meta = 0;
-  return clamped ? CommandCheck::Clamped : CommandCheck::Accepted;
-}
-
-ScrAction safeAction(double brake, int gear) {
-  ScrAction a;
-  a.steering = 0.0;
-  a.throttle = 0.0;
-  a.brake = std::clamp(std::isfinite(brake) ? brake : 1.0, 0.0, 1.0);
-  a.clutch = 0.0;
-  a.gear = std::clamp(gear, kMinGear, kMaxGear);
-  return a;
-}
-
-int automaticGear(int current_gear, double rpm) {
-  // SimpleDriver (SCR championship C++ client): gearUp / gearDown per gear 1..6.
-  static constexpr double kUp[6] = {5000, 6000, 6000, 6500, 7000, 0};
-  static constexpr double kDown[6] = {0, 2500, 3000, 3000, 3500, 3500};
-  if (current_gear < 1) return 1;
-  const int g = std::min(current_gear, kMaxGear);
-  if (g < kMaxGear && rpm >= kUp[g - 1]) return g + 1;
-  if (g > 1 && rpm <= kDown[g - 1]) return g - 1;
-  return g;
+  return rcbc::torcs::checkCommand(toDriveCommand(command), action, reason);
 }
 
 }  // namespace rcbc_ros

@@ -4,10 +4,11 @@
 // includes the TORCS headers; see LICENSE and README.md in this directory.
 //
 // Robot idx i (0..9) listens on UDP port base_port + i. Besides the stock server it offers
-// a synchronous mode (TORCS waits for every action), a tick counter and the car pose in
-// every state, a check of every action (non-finite or out-of-range actions are replaced by
-// a safe one and counted), bounded NUL-terminated datagrams, and no exit() on socket
-// errors. Parameters: README.md ("Parameters").
+// a synchronous mode (TORCS waits for every action; a client silent for the client timeout
+// is served in timed mode, one silent for longer ends the race), a tick counter and the car
+// pose in every state, actions taken as the stock server takes them (clamped, unknown keys
+// ignored; each kind logged once and counted) or strictly, bounded NUL-terminated datagrams,
+// and no exit() on socket errors. Parameters: README.md ("Parameters").
 #include <arpa/inet.h>
 #include <dlfcn.h>
 #include <netinet/in.h>
@@ -42,6 +43,9 @@
 namespace {
 
 using rcbc::torcs::ScrAction;
+using rcbc::torcs::ScrActionCorrection;
+using rcbc::torcs::ScrActionCorrections;
+using Clock = std::chrono::steady_clock;
 using rcbc::torcs_driver::TrackStrip;
 using rcbc::torcs_driver::Vec2;
 
@@ -71,9 +75,10 @@ void logLine(const char* fmt, ...) {
 struct Params {
   int base_port = 3001;
   bool synchronous = true;
-  double sync_timeout_s = 5.0;     // sync mode: wait this long for an action, then brake
+  bool strict_actions = false;     // true: any out-of-range value or unknown key brakes
+  double client_timeout_s = 1.0;   // sync mode: no action this long, then serve in timed mode
+  double client_gone_s = 30.0;     // no datagram from the client this long: end the race; 0 never
   double timed_timeout_s = 0.010;  // timed mode: stock 10 ms, then reuse the last action
-  int sync_give_up = 60;           // sync mode: end the race after this many timeouts in a row
   int spin_us = 0;                 // poll the socket this long before sleeping in recv
   std::string bind_address = "0.0.0.0";
   bool verbose = false;
@@ -104,9 +109,10 @@ Params loadParams() {
     p.base_port = static_cast<int>(GfParmGetNum(h, sect, "base port", nullptr, p.base_port));
     const std::string mode = GfParmGetStr(h, sect, "mode", "sync");
     p.synchronous = mode != "timed";
-    p.sync_timeout_s = GfParmGetNum(h, sect, "sync timeout", nullptr, p.sync_timeout_s);
+    p.strict_actions = std::string(GfParmGetStr(h, sect, "actions", "stock")) == "strict";
+    p.client_timeout_s = GfParmGetNum(h, sect, "client timeout", nullptr, p.client_timeout_s);
+    p.client_gone_s = GfParmGetNum(h, sect, "client gone", nullptr, p.client_gone_s);
     p.timed_timeout_s = GfParmGetNum(h, sect, "timed timeout", nullptr, p.timed_timeout_s);
-    p.sync_give_up = static_cast<int>(GfParmGetNum(h, sect, "sync give up", nullptr, p.sync_give_up));
     p.spin_us = static_cast<int>(GfParmGetNum(h, sect, "spin", nullptr, p.spin_us));
     p.bind_address = GfParmGetStr(h, sect, "bind address", p.bind_address.c_str());
     p.verbose = std::string(GfParmGetStr(h, sect, "verbose", "no")) == "yes";
@@ -119,15 +125,22 @@ Params loadParams() {
     else
       logLine("ignoring RCBC_SCR_MODE='%s': use sync or timed", m);
   }
-  p.sync_timeout_s = envNumber("RCBC_SCR_SYNC_TIMEOUT", p.sync_timeout_s);
-  p.sync_give_up = static_cast<int>(envNumber("RCBC_SCR_SYNC_GIVE_UP", p.sync_give_up));
+  if (const char* m = std::getenv("RCBC_SCR_ACTIONS"); m && *m) {
+    if (!std::strcmp(m, "stock") || !std::strcmp(m, "strict"))
+      p.strict_actions = !std::strcmp(m, "strict");
+    else
+      logLine("ignoring RCBC_SCR_ACTIONS='%s': use stock or strict", m);
+  }
+  p.client_timeout_s = envNumber("RCBC_SCR_CLIENT_TIMEOUT", p.client_timeout_s);
+  p.client_gone_s = envNumber("RCBC_SCR_CLIENT_GONE", p.client_gone_s);
   p.spin_us = std::min(std::max(static_cast<int>(envNumber("RCBC_SCR_SPIN_US", p.spin_us)), 0), 10000);
   if (const char* a = std::getenv("RCBC_SCR_BIND_ADDRESS"); a && *a) p.bind_address = a;
   if (p.base_port < 1 || p.base_port > 65535 - kMaxRobots) {
     logLine("base port %d out of range, using 3001", p.base_port);
     p.base_port = 3001;
   }
-  if (!(p.sync_timeout_s > 0)) p.sync_timeout_s = 5.0;
+  if (!(p.client_timeout_s > 0)) p.client_timeout_s = 1.0;
+  if (!(p.client_gone_s >= 0)) p.client_gone_s = 30.0;
   if (!(p.timed_timeout_s > 0)) p.timed_timeout_s = 0.010;
   return p;
 }
@@ -205,9 +218,13 @@ struct Robot {
   std::uint64_t tick = 0;
   double prev_dist = -1.0, dist_raced = 0.0;
   std::uint64_t rejected = 0, timeouts = 0, socket_errors = 0;
-  int idle = 0;              // sync-mode timeouts in a row
-  double rcvtimeo_s = -1.0;  // the socket's SO_RCVTIMEO, -1 unknown
-  std::string out;           // state string buffer (reused)
+  // Stock-compatible corrections, by kind (each kind is logged the first time).
+  std::array<std::uint64_t, rcbc::torcs::kScrActionCorrectionKinds> corrected{};
+  ScrActionCorrections corrections;  // scratch
+  bool timed_fallback = false;       // sync mode, but the client timed out: served in timed mode
+  Clock::time_point last_heard{};    // the client's latest datagram (or its identification)
+  double rcvtimeo_s = -1.0;          // the socket's SO_RCVTIMEO, -1 unknown
+  std::string out;                   // state string buffer (reused)
 };
 
 Params g_params;
@@ -286,7 +303,6 @@ bool setReceiveTimeout(Robot& r, double timeout_s) {
 
 Received receive(Robot& r, double timeout_s, char (&buf)[kMaxDatagram + 1], std::size_t& len,
                  sockaddr_in& from, bool& truncated) {
-  using Clock = std::chrono::steady_clock;
   const auto now0 = Clock::now();
   const auto deadline = now0 + std::chrono::duration<double>(timeout_s);
   // Optionally poll the socket for a few microseconds before sleeping: on an idle machine
@@ -336,8 +352,44 @@ void identify(int index, Robot& r, const char* text, const sockaddr_in& from) {
   }
   r.client = from;
   r.has_client = true;
+  r.last_heard = Clock::now();
   sendText(index, r, "***identified***");
-  if (g_params.verbose) logLine("robot %d: client identified", index);
+  if (r.timed_fallback) {
+    r.timed_fallback = false;
+    logLine("robot %d: a client identified: it takes over, back to sync mode (tick %llu)", index,
+            static_cast<unsigned long long>(r.tick));
+  } else if (g_params.verbose) {
+    logLine("robot %d: client identified", index);
+  }
+}
+
+// Parses one action datagram as the module is set up to (stock-compatible or strict).
+// False: the caller applies the safe action. Stock corrections are counted per kind and
+// logged the first time each kind occurs, with its value.
+bool parseClientAction(int index, Robot& r, const char* buf, std::size_t len, bool truncated,
+                       ScrAction& action) {
+  rcbc::torcs::ScrParseStatus st;
+  if (truncated) {
+    st = rcbc::torcs::ScrParseStatus{false, "datagram longer than 1000 bytes", kMaxDatagram};
+  } else if (g_params.strict_actions) {
+    st = rcbc::torcs::parseAction(std::string_view(buf, len), action);
+  } else {
+    st = rcbc::torcs::parseActionAsStock(std::string_view(buf, len), action, r.corrections);
+    if (st && r.corrections.any()) {
+      for (int k = 0; k < rcbc::torcs::kScrActionCorrectionKinds; ++k) {
+        if (!r.corrections.seen[k]) continue;
+        if (r.corrected[k]++ == 0 || g_params.verbose)
+          logLine("robot %d: action %s (%s, tick %llu); stock behaviour, logged once and counted", index,
+                  rcbc::torcs::toString(static_cast<ScrActionCorrection>(k)), r.corrections.value[k].c_str(),
+                  static_cast<unsigned long long>(r.tick));
+      }
+    }
+  }
+  if (st) return true;
+  if (r.rejected++ < 10 || g_params.verbose)
+    logLine("robot %d: action rejected (%s), braking instead; %llu so far", index, st.message.c_str(),
+            static_cast<unsigned long long>(r.rejected));
+  return false;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -518,6 +570,12 @@ void newRace(int index, tCarElt* /*car*/, tSituation* /*s*/) {
   }
 }
 
+// Ends the race for every car: the client is gone (or cannot be served).
+void endRaceNow(tSituation* s) {
+  g_end_requested = true;
+  s->_raceState = RM_RACE_ENDED;
+}
+
 void drive(int index, tCarElt* car, tSituation* s) {
   Robot& r = g_robots[index];
   ++r.tick;
@@ -533,72 +591,72 @@ void drive(int index, tCarElt* car, tSituation* s) {
   std::size_t len = 0;
   sockaddr_in from{};
   bool truncated = false;
+  // Sync mode, unless the client stopped answering: then the stock timed semantics.
+  const bool synchronous = g_params.synchronous && !r.timed_fallback;
   // Datagrams already waiting answer earlier states (late actions) or are repeated
   // handshakes: take them before sending this tick's state, so that a late action is never
   // mistaken for the answer to this one (the stock server's lag that never recovers).
   while (receive(r, 0.0, buf, len, from, truncated) == Received::Datagram) {
+    r.last_heard = Clock::now();
     if (!truncated && looksLikeInit(buf)) {
       identify(index, r, buf, from);
-    } else if (!g_params.synchronous) {
+    } else if (!synchronous) {
       ScrAction a;
-      if (!truncated && rcbc::torcs::parseAction(std::string_view(buf, len), a))
-        r.last = a;
-      else
-        ++r.rejected;  // a bad late action is dropped (the last good one stays) and counted
+      if (parseClientAction(index, r, buf, len, truncated, a)) r.last = a;  // a bad one is dropped
     }
   }
 
   sendText(index, r, r.out.c_str(), r.out.size());
-  const double timeout = g_params.synchronous ? g_params.sync_timeout_s : g_params.timed_timeout_s;
   ScrAction action = r.last;
   bool got_action = false;
-  const auto start = std::chrono::steady_clock::now();
+  auto start = Clock::now();
   for (;;) {
-    const double left =
-        timeout - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // The mode may change while waiting (a client identifying again): wait as it says now.
+    const double timeout =
+        g_params.synchronous && !r.timed_fallback ? g_params.client_timeout_s : g_params.timed_timeout_s;
+    const double left = timeout - std::chrono::duration<double>(Clock::now() - start).count();
     const Received got = receive(r, std::max(left, 0.0), buf, len, from, truncated);
     if (got == Received::Nothing) break;
     if (got == Received::Error) {
       if (r.socket_errors++ < 5) logLine("robot %d: receive failed: %s", index, std::strerror(errno));
       break;
     }
+    r.last_heard = Clock::now();
     if (!truncated && looksLikeInit(buf)) {
       // A client (re)connecting mid-race: answer and give it the current state.
       identify(index, r, buf, from);
       sendText(index, r, r.out.c_str(), r.out.size());
+      start = Clock::now();  // the state went out again: its wait starts now
       continue;
     }
     ScrAction a;
-    const rcbc::torcs::ScrParseStatus st =
-        truncated ? rcbc::torcs::ScrParseStatus{false, "datagram too long", kMaxDatagram}
-                  : rcbc::torcs::parseAction(std::string_view(buf, len), a);
-    if (st) {
-      action = a;
-    } else {
-      action = safeAction(r.last);
-      if (r.rejected++ < 10 || g_params.verbose)
-        logLine("robot %d: action rejected (%s), braking instead; %llu so far", index, st.message.c_str(),
-                static_cast<unsigned long long>(r.rejected));
-    }
+    action = parseClientAction(index, r, buf, len, truncated, a) ? a : safeAction(r.last);
     got_action = true;
     break;
   }
   if (!got_action) {
     ++r.timeouts;
-    // Sync mode: the client is gone or stuck, so brake. Timed mode: reuse, as stock.
-    if (g_params.synchronous) action = safeAction(r.last);
-    if (g_params.verbose || r.timeouts <= 3)
-      logLine("robot %d: no action within %.3f s (tick %llu)", index, timeout,
+    if (g_params.synchronous && !r.timed_fallback) {
+      // The client is stuck or gone: carry on as the stock server does (10 ms a tick, the
+      // last action reused) until it identifies again.
+      r.timed_fallback = true;
+      logLine(
+          "robot %d: no action within %.3f s (tick %llu): continuing in timed mode (%.0f ms a tick, "
+          "the last action reused) until the client identifies again",
+          index, g_params.client_timeout_s, static_cast<unsigned long long>(r.tick),
+          g_params.timed_timeout_s * 1e3);
+    } else if (g_params.verbose) {
+      logLine("robot %d: no action within %.3f s (tick %llu)", index, g_params.timed_timeout_s,
               static_cast<unsigned long long>(r.tick));
-    // A client that stays silent is gone: rather than creep on for ever (holding the
-    // port), end the race, so torcs-bin exits and a launcher notices.
-    if (g_params.synchronous && g_params.sync_give_up > 0 && ++r.idle >= g_params.sync_give_up) {
-      logLine("robot %d: no action for %d ticks in a row, ending the race", index, r.idle);
-      g_end_requested = true;
-      s->_raceState = RM_RACE_ENDED;
     }
-  } else {
-    r.idle = 0;
+    // A client that stays silent is gone: rather than drive on for ever (holding the port),
+    // end the race, so torcs-bin exits and frees it.
+    const double silent_s = std::chrono::duration<double>(Clock::now() - r.last_heard).count();
+    if (g_params.client_gone_s > 0 && silent_s >= g_params.client_gone_s) {
+      logLine("robot %d: nothing from the client for %.1f s (tick %llu): it is gone, ending the race", index,
+              silent_s, static_cast<unsigned long long>(r.tick));
+      endRaceNow(s);
+    }
   }
   r.last = action;
   applyAction(car, action);
@@ -629,6 +687,10 @@ void shutdownRobot(int index) {
     logLine("robot %d: %llu ticks, %llu actions rejected, %llu timeouts, %llu socket errors", index,
             static_cast<unsigned long long>(r.tick), static_cast<unsigned long long>(r.rejected),
             static_cast<unsigned long long>(r.timeouts), static_cast<unsigned long long>(r.socket_errors));
+  for (int k = 0; k < rcbc::torcs::kScrActionCorrectionKinds; ++k)
+    if (r.corrected[k])
+      logLine("robot %d: %llu actions with %s", index, static_cast<unsigned long long>(r.corrected[k]),
+              rcbc::torcs::toString(static_cast<ScrActionCorrection>(k)));
   if (!keep_socket) closeSocket(r);
 }
 

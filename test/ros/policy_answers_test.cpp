@@ -96,8 +96,7 @@ TEST(PolicyAnswers, OneCommandPerStateWithItsStamp) {
     EXPECT_DOUBLE_EQ(c.brake, a[2]) << "state " << k;
     EXPECT_GE(c.steering, -1.0);
     EXPECT_LE(c.steering, 1.0);
-    EXPECT_GE(c.gear, 1);
-    EXPECT_LE(c.gear, 6);
+    EXPECT_EQ(c.gear, 0) << "the bridge's gearbox shifts (the one TorcsEnv trained with)";
   }
 }
 

@@ -158,16 +158,4 @@ TEST(VehicleConversions, SafeActionBrakesWithTheWheelCentred) {
   EXPECT_EQ(rcbc_ros::safeAction(1.0, 9).gear, 6);
 }
 
-TEST(VehicleConversions, AutomaticGearShiftsOneGearAtATime) {
-  EXPECT_EQ(rcbc_ros::automaticGear(0, 900), 1);    // neutral: engage first
-  EXPECT_EQ(rcbc_ros::automaticGear(-1, 3000), 1);  // reverse: engage first
-  EXPECT_EQ(rcbc_ros::automaticGear(1, 4999), 1);
-  EXPECT_EQ(rcbc_ros::automaticGear(1, 5000), 2);
-  EXPECT_EQ(rcbc_ros::automaticGear(3, 6500), 4);
-  EXPECT_EQ(rcbc_ros::automaticGear(3, 2900), 2);
-  EXPECT_EQ(rcbc_ros::automaticGear(6, 9000), 6);  // top gear stays
-  EXPECT_EQ(rcbc_ros::automaticGear(6, 3400), 5);
-  EXPECT_EQ(rcbc_ros::automaticGear(1, 100), 1);  // first never drops to neutral
-}
-
 }  // namespace

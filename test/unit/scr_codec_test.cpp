@@ -242,6 +242,53 @@ TEST(ScrCodec, ActionParseDefaultsAndSnakeoilFocus) {
   EXPECT_FALSE(parseAction("(nitro 1)", b).ok);
 }
 
+TEST(ScrCodec, StockParseClampsIgnoresUnknownKeysAndKeepsAnOutOfRangeFocus) {
+  using K = rcbc::torcs::ScrActionCorrection;
+  ScrAction a;
+  rcbc::torcs::ScrActionCorrections c;
+  // What the SCR Java client and sloppy clients send: focus 360, accel 1.2, a key of their own.
+  ScrParseStatus st = parseActionAsStock(
+      "(accel 1.2)(brake -0.5)(clutch 3)(gear 9)(steer -4)(focus 360)(meta 7)(driver bob 1)", a, c);
+  ASSERT_TRUE(st.ok) << st.message;
+  EXPECT_EQ(a.throttle, 1.0);
+  EXPECT_EQ(a.brake, 0.0);
+  EXPECT_EQ(a.clutch, 1.0);
+  EXPECT_EQ(a.gear, 6);
+  EXPECT_EQ(a.steering, -1.0);
+  EXPECT_EQ(a.focus_deg, 360.0) << "kept: outside [-90, 90] means no focus reading";
+  EXPECT_EQ(a.meta, 0);
+  for (K k : {K::AccelClamped, K::BrakeClamped, K::ClutchClamped, K::GearClamped, K::SteerClamped,
+              K::FocusIgnored, K::MetaIgnored, K::UnknownKey})
+    EXPECT_TRUE(c.has(k)) << rcbc::torcs::toString(k);
+  EXPECT_FALSE(c.has(K::DuplicateKey));
+  EXPECT_EQ(c.value[static_cast<int>(K::AccelClamped)], "1.2");
+  EXPECT_EQ(c.value[static_cast<int>(K::FocusIgnored)], "360");
+  EXPECT_EQ(c.value[static_cast<int>(K::UnknownKey)], "driver");
+
+  // Gear: truncated towards zero, then clamped; a duplicate key keeps the first value.
+  ASSERT_TRUE(parseActionAsStock("(gear 2.7)(accel 0.5)(accel 0.9)(gear -3)", a, c).ok);
+  EXPECT_EQ(a.gear, 2);
+  EXPECT_EQ(a.throttle, 0.5);
+  EXPECT_TRUE(c.has(K::GearClamped));
+  EXPECT_TRUE(c.has(K::DuplicateKey));
+  EXPECT_EQ(c.value[static_cast<int>(K::DuplicateKey)], "accel");
+
+  // A valid action corrects nothing and equals the strict parse.
+  ScrAction strict;
+  const std::string ok = "(accel 0.8)(brake 0)(clutch 0)(gear 3)(steer 0.1)(focus -45)(meta 0)";
+  ASSERT_TRUE(parseActionAsStock(ok, a, c).ok);
+  ASSERT_TRUE(parseAction(ok, strict).ok);
+  EXPECT_FALSE(c.any());
+  EXPECT_EQ(a.throttle, strict.throttle);
+  EXPECT_EQ(a.gear, strict.gear);
+  EXPECT_EQ(a.focus_deg, strict.focus_deg);
+
+  // Only what cannot be parsed, or is not finite, fails: the server brakes instead.
+  for (const char* bad :
+       {"(accel nan)", "(steer inf)", "(focus -inf)", "(accel 1", "garbage", "(accel x)", "(gear)", ""})
+    EXPECT_FALSE(parseActionAsStock(bad, a, c).ok) << bad;
+}
+
 TEST(ScrCodec, ActionFormatRejectsNonFiniteAndOutOfRange) {
   ScrAction a;
   a.steering = std::nan("");

@@ -64,7 +64,7 @@ ScrAction followAxis(const ScrState& s, double target_speed_mps) {
   ScrAction a;
   a.steering = std::clamp((s.angle_rad - 0.5 * s.track_position) / kScrSteerFullLockRad, -1.0, 1.0);
   a.throttle = s.speed_x_mps < target_speed_mps ? 1.0 : 0.0;
-  a.gear = rcbc::envs::torcsAutomaticGear(s);
+  a.gear = rcbc::torcs::Gearbox::shiftPoint(s.gear, s.engine_rpm);
   return a;
 }
 

@@ -145,7 +145,9 @@ TEST(TorcsEnv, ActionIsClampedGearShiftedAndRewardIsGymTorcsInMetresPerSecond) {
   EXPECT_EQ(actions[0].gear, 2);  // up-shift from s0
   EXPECT_EQ(actions[1].steering, 0.25);
   EXPECT_EQ(actions[1].brake, 1.0);
-  EXPECT_EQ(actions[1].gear, 1);  // down-shift from s1
+  // s1 asks for a down-shift, one tick after the up-shift: the gearbox (the bridge's too)
+  // waits 10 ticks between shifts.
+  EXPECT_EQ(actions[1].gear, 2);
 }
 
 TEST(TorcsEnv, NonFiniteOrMisSizedActionThrows) {

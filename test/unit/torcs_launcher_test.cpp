@@ -27,6 +27,7 @@
 #include <thread>
 
 #include "rcbc/torcs/scr_codec.h"
+#include "torcs_test_support.h"
 
 namespace {
 
@@ -99,50 +100,9 @@ std::string keepLane(const ScrState& s, double target_kmh = 70) {
   return drive(kmh < target_kmh ? 0.6 : 0.0, 0.0, steer, 1);
 }
 
-// Options on a base port that is free now (ports are shared with other tests on the host).
-TorcsLaunchOptions freeOptions() {
-  static std::mt19937 rng(static_cast<unsigned>(::getpid()));
-  TorcsLaunchOptions o;
-  for (int attempt = 0; attempt < 50; ++attempt) {
-    o.base_port = 21000 + static_cast<int>(rng() % 2000) * 10;
-    int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<std::uint16_t>(o.base_port));
-    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-    const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-    ::close(fd);
-    if (ok) break;
-  }
-  o.laps = 50;
-  return o;
-}
-
-bool haveTorcs() {
-  if (::access("/usr/lib/x86_64-linux-gnu/torcs/torcs-bin", X_OK) != 0) return false;
-  try {
-    TorcsLauncher::findModuleDir();
-    return true;
-  } catch (const TorcsLaunchError&) {
-#ifdef RCBC_TORCS_MODULE_BUILD_DIR
-    return true;  // the module is part of this build: its absence is a failure, not a skip
-#else
-    return false;
-#endif
-  }
-}
-
-#define REQUIRE_TORCS()                                                 \
-  if (!haveTorcs())                                                     \
-  GTEST_SKIP() << "TORCS or the rcbc_scr module is not available here " \
-                  "(scripts/setup installs and builds both)"
-
-std::string readAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using rcbc::torcs::test::freeOptions;
+using rcbc::torcs::test::haveTorcs;
+using rcbc::torcs::test::readAll;
 
 TEST(TorcsLauncher, HandshakeStatesAndOneTickPerActionInSyncMode) {
   REQUIRE_TORCS();
@@ -222,9 +182,11 @@ TEST(TorcsLauncher, MetaRestartStartsTheSameRaceAgain) {
   EXPECT_EQ(torcs.launches(), 1);
 }
 
-TEST(TorcsLauncher, NonFiniteAndOutOfRangeActionsBrakeAndAreCounted) {
+TEST(TorcsLauncher, StrictActionsNonFiniteAndOutOfRangeBrakeAndAreCounted) {
   REQUIRE_TORCS();
-  TorcsLauncher torcs(freeOptions());
+  TorcsLaunchOptions o = freeOptions();
+  o.strict_actions = true;
+  TorcsLauncher torcs(o);
   torcs.start();
   UdpPeer peer(torcs.port(0));
   ASSERT_TRUE(peer.identify());
@@ -460,27 +422,46 @@ TEST(TorcsLauncher, RangeFindersAgreeWithTrackPosOnOtherTracks) {
   }
 }
 
-TEST(TorcsLauncher, SilentClientEndsTheRaceInSyncMode) {
+TEST(TorcsLauncher, SilentClientIsServedInTimedModeUntilItIdentifiesAgainThenTheRaceEnds) {
   REQUIRE_TORCS();
   TorcsLaunchOptions o = freeOptions();
-  o.sync_timeout_s = 0.05;
-  o.sync_give_up = 5;
+  o.client_timeout_s = 0.2;
+  o.client_gone_s = 1.0;
   TorcsLauncher torcs(o);
   torcs.start();
   UdpPeer peer(torcs.port(0));
   ASSERT_TRUE(peer.identify());
-  // Never answer: every 50 ms the next state comes (the car braking), then the end.
-  std::string last;
+  // Silent for 0.6 s: after 0.2 s the stock timed mode, 10 ms a tick.
   int states = 0;
-  while (states < 100) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(600);
+  while (std::chrono::steady_clock::now() < until)
+    if (peer.receive(0.1)) ++states;
+  EXPECT_GE(states, 12) << "timed mode after the client timeout";
+  // Identifying again takes over: synchronous again, one state per action.
+  ASSERT_TRUE(peer.identify());
+  while (peer.receive(0.05)) {
+  }
+  peer.send(drive(0.5, 0.0, 0.0));
+  ScrState s = peer.state();
+  peer.send(drive(0.5, 0.0, 0.0));
+  EXPECT_EQ(peer.state().tick, s.tick + 1);
+  EXPECT_FALSE(peer.receive(0.03).has_value()) << "synchronous again: TORCS waits for the action";
+  // Then silent for good: served in timed mode, and after 1 s without a datagram the race ends.
+  std::string last;
+  const auto quiet = std::chrono::steady_clock::now();
+  for (int i = 0; i < 100000; ++i) {
     last = peer.raw(5.0);
     if (last.empty() || last.rfind("***", 0) == 0) break;
-    ++states;
   }
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - quiet).count();
   EXPECT_EQ(last.rfind("***shutdown***", 0), 0u) << last;
-  EXPECT_EQ(states, 5);
+  EXPECT_GT(took, 0.9);
+  EXPECT_LT(took, 3.0);
   ASSERT_TRUE(torcs.waitForExit(10.0)) << "torcs-bin ends instead of holding its port";
   EXPECT_TRUE(torcs.lastExit().exited);
+  const std::string log = readAll(torcs.logPath());
+  EXPECT_NE(log.find("continuing in timed mode"), std::string::npos) << log;
+  EXPECT_NE(log.find("it takes over, back to sync mode"), std::string::npos) << log;
 }
 
 // "Gone" for a pid: no such process, or a zombie nobody has reaped yet.

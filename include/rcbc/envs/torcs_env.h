@@ -17,9 +17,9 @@
 //   throttle and brake (not one combined axis) because demonstrations from the expert and
 //   from people use both pedals independently (trail braking), and behaviour cloning must be
 //   able to represent that.
-// Gear: shifted automatically inside the env from the state's gear and SCR rpm, with the
-//   thresholds of the SCR championship's sample driver (up at 5000/6000/6000/6500/7000, down
-//   at 2500/3000/3000/3500/3500 for gears 2..6); clutch 0 (TORCS's simulated clutch copes).
+// Gear: shifted inside the env by rcbc::torcs::Gearbox (torcs/gearbox.h), the bridge's gearbox
+//   too: the SCR sample driver's shift points, at most one shift every 10 ticks; clutch 0
+//   (TORCS's simulated clutch copes).
 // Reward (m/s, per 20 ms control step): v*cos(angle) - |v*sin(angle)| - v*|trackPos| with
 //   v = speedX in m/s (gym_torcs' DDPG variant, there in km/h); -1 instead whenever the
 //   damage grew during the step (as gym_torcs does: it replaces, it does not add).
@@ -51,6 +51,7 @@
 #include <vector>
 
 #include "rcbc/envs/env.h"
+#include "rcbc/torcs/gearbox.h"
 #include "rcbc/torcs/scr_client.h"
 #include "rcbc/torcs/torcs_launcher.h"
 
@@ -61,8 +62,6 @@ inline constexpr int kTorcsActionSize = 3;
 
 // Writes the 29-value normalised observation of `state` into out[0..29).
 void torcsObservation(const torcs::ScrState& state, double* out);
-// The automatic gearbox: the gear to command given the current state.
-int torcsAutomaticGear(const torcs::ScrState& state);
 
 struct TorcsEnvConfig {
   torcs::ScrClientConfig client;  // host, port, timeouts of the SCR link
@@ -81,6 +80,11 @@ struct TorcsEnvConfig {
   // and client.port) and relaunches it when needed (unless `relaunch` is given). Envs that
   // run side by side need distinct launch->base_port values.
   std::optional<torcs::TorcsLaunchOptions> launch;
+  // The env's own TORCS waits this long for each action (it replaces launch->client_timeout_s,
+  // and launch->client_gone_s by 0): a learner pauses between steps for its updates, and the
+  // race must stay synchronous (reproducible) through them rather than run on in timed mode
+  // after the stock client timeout of 1 s. TORCS still ends with this process.
+  double learner_pause_s = 3600.0;
 };
 
 class TorcsEnv : public Env {
@@ -118,6 +122,7 @@ class TorcsEnv : public Env {
   std::unique_ptr<torcs::ScrClient> client_;
   torcs::ScrState state_;
   torcs::ScrAction action_;
+  torcs::Gearbox gearbox_;
   bool ever_connected_ = false;
   bool server_gone_ = false;  // ***shutdown*** seen: only a relaunch helps
   int steps_ = 0;

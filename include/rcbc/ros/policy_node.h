@@ -4,7 +4,7 @@
 // mode waits for the command stamped like its state):
 //   observation = rcbc::envs::torcsObservation(fromMsg(state))   (TorcsEnv's layout)
 //   [steering, throttle, brake] = the policy's deterministic action (or a sample,
-//   ~deterministic false), gear = rcbc::envs::torcsAutomaticGear (TorcsEnv's gearbox), clutch 0.
+//   ~deterministic false), gear 0 (the bridge shifts with TorcsEnv's gearbox), clutch 0.
 // A state that cannot be turned into an observation (wrong sensor counts, non-finite values)
 // is answered with a brake command (throttle 0, brake 1, wheel centred) and counted.
 //

@@ -39,6 +39,8 @@
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
+#include "rcbc/torcs/command_arbiter.h"
+#include "rcbc/torcs/gearbox.h"
 #include "rcbc/torcs/scr_client.h"
 
 namespace rcbc::torcs {
@@ -110,10 +112,6 @@ class TorcsBridge {
  private:
   struct Counters {
     std::uint64_t states = 0;                // states published
-    std::uint64_t commands = 0;              // commands received
-    std::uint64_t rejected_commands = 0;     // non-finite commands
-    std::uint64_t clamped_commands = 0;      // commands with a field clamped into range
-    std::uint64_t watchdog_actions = 0;      // actions where the watchdog held the car
     std::uint64_t answered_in_time = 0;      // sync: the answer arrived within the wait
     std::uint64_t answer_waits_expired = 0;  // sync: stepped without the answer
     std::uint64_t reconnects = 0;
@@ -122,7 +120,6 @@ class TorcsBridge {
     std::uint64_t receive_timeouts = 0;    // ~receive_timeout without a state
     std::uint64_t torcs_deaths = 0;        // torcs-bin ended while the race ran
     std::uint64_t dropped_while_down = 0;  // commands received while TORCS was gone
-    std::uint64_t conflict_actions = 0;    // actions braked because two publishers commanded
   };
 
   void commandCallback(const ros::MessageEvent<rcbc::VehicleCommand const>& event);
@@ -165,9 +162,7 @@ class TorcsBridge {
   double last_sim_s_ = -1.0;
   bool last_sim_session_start_pending_ = true;  // the next state starts a new session
   std::uint64_t own_tick_ = 0;                  // tick count for servers that send no (tick N)
-  bool has_gear_ = false;
-  int gear_ = 1;  // gear engaged by the automatic gearbox
-  std::uint64_t last_shift_tick_ = 0;
+  rcbc::torcs::Gearbox gearbox_;                // for commands with gear 0 (TorcsEnv's gearbox)
   std::string link_state_ = "not connected";
   // TORCS deaths (run thread only).
   bool torcs_down_ = false;        // from the death until the relaunched TORCS's first state
@@ -182,24 +177,15 @@ class TorcsBridge {
   // Shared with the callback threads (mutex_).
   std::mutex mutex_;
   std::condition_variable answer_cv_;
-  rcbc::torcs::ScrAction command_action_;  // the latest command, checked
-  bool has_command_ = false;               // a command has been received at all
-  bool command_valid_ = false;             // the latest command was finite
-  bool dropping_commands_ = false;         // TORCS is gone: commands are dropped
-  // Publisher (callerid) -> simulated and wall time of its latest command (two at once: conflict).
-  std::map<std::string, std::pair<double, ros::WallTime>> publishers_;
-  std::string conflict_;                // the conflicting publishers while the conflict lasts, else ""
-  bool report_now_ = false;             // publish /diagnostics now (a conflict began or ended)
-  double command_receipt_sim_s_ = 0.0;  // simulated time when it was received
-  ros::WallTime command_receipt_wall_;
-  double published_sim_s_ = -1.0;  // sim time of the last published state
-  ros::Time awaited_stamp_;        // stamp of the state waiting for its answer
+  // Watchdog, two publishers, NaN and range: which action reaches the car.
+  rcbc::torcs::CommandArbiter arbiter_;
+  bool dropping_commands_ = false;  // TORCS is gone: commands are dropped
+  bool report_now_ = false;         // publish /diagnostics now (a conflict began or ended)
+  double published_sim_s_ = -1.0;   // sim time of the last published state
+  ros::Time awaited_stamp_;         // stamp of the state waiting for its answer
   bool awaiting_answer_ = false;
   bool answered_ = false;
-  std::string last_reject_reason_, last_clamp_reason_;
   Counters counters_;
-  double last_command_age_s_ = -1.0;
-  bool watchdog_active_ = true;
   // ~restart handshake between the service thread and the loop.
   bool restart_requested_ = false;
   bool restart_done_ = false;

@@ -9,6 +9,7 @@
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
 
+#include "rcbc/torcs/command_arbiter.h"
 #include "rcbc/torcs/scr_codec.h"
 
 namespace rcbc_ros {
@@ -22,33 +23,22 @@ void toMsg(const rcbc::torcs::ScrState& state, rcbc::VehicleState& msg, std::uin
 // std::invalid_argument when track_edges or wheel_spin does not hold exactly 19 and 4 values.
 rcbc::torcs::ScrState fromMsg(const rcbc::VehicleState& msg);
 
-// What checkCommand did with a command.
-enum class CommandCheck {
-  Accepted,  // every field finite and in range
-  Clamped,   // finite, but at least one field was outside its range and was clamped
-  Rejected,  // a non-finite field: nothing of this command may reach the car
-};
-const char* toString(CommandCheck check);
-
 // Command ranges (VehicleCommand.msg).
-inline constexpr int kMinGear = -1;
-inline constexpr int kMaxGear = 6;
+inline constexpr int kMinGear = rcbc::torcs::kMinCommandGear;
+inline constexpr int kMaxGear = rcbc::torcs::kMaxCommandGear;
 
-// Checks `command` and writes the action it asks for into `action` (steering, throttle,
-// brake, clutch, gear; focus and meta are set to 0). On Rejected, `action` is untouched and
-// `reason` names the field; on Clamped, `reason` names the first clamped field. Gear 0 is
-// passed through (the bridge's automatic gearbox may replace it).
+using rcbc::torcs::CommandCheck;
+using rcbc::torcs::safeAction;
+using rcbc::torcs::toString;
+
+// The command without ROS, for rcbc::torcs::checkCommand and CommandArbiter.
+rcbc::torcs::DriveCommand toDriveCommand(const rcbc::VehicleCommand& command);
+
+// rcbc::torcs::checkCommand on the message: writes the action it asks for into `action`
+// (focus and meta 0). On Rejected, `action` is untouched and `reason` names the field; on
+// Clamped, `reason` names the first clamped field. Gear 0 is passed through (the bridge's
+// gearbox may replace it).
 CommandCheck checkCommand(const rcbc::VehicleCommand& command, rcbc::torcs::ScrAction& action,
                           std::string* reason = nullptr);
-
-// The action that holds the car: no throttle, `brake` (0..1) applied, wheel centred, clutch
-// released, keeping `gear` (a gear change while braking would only upset the car).
-rcbc::torcs::ScrAction safeAction(double brake, int gear);
-
-// Automatic gearbox: the shift points of the SCR championship's sample driver
-// (SimpleDriver), one shift per call. Returns the gear to engage from `current_gear` at
-// `rpm`: 1 from neutral or reverse, up above the up-shift rpm of the gear, down below its
-// down-shift rpm.
-int automaticGear(int current_gear, double rpm);
 
 }  // namespace rcbc_ros

@@ -97,7 +97,7 @@ struct ScrAction {
   double brake = 0.0;      // brake: [0, 1]
   double clutch = 0.0;     // clutch: [0, 1]
   int gear = 1;            // gear: -1 (reverse) .. 6
-  double focus_deg = 0.0;  // focus: direction of the focus sensors, [-90, 90] degrees
+  double focus_deg = 0.0;  // focus: direction of the focus sensors, [-90, 90] degrees (outside: none)
   int meta = 0;            // meta: 1 asks the server to restart the race
 };
 
@@ -106,10 +106,42 @@ struct ScrAction {
 // (callers clamp first: a clamp does not catch NaN, this does).
 void formatAction(const ScrAction& action, std::string& out);
 std::string formatAction(const ScrAction& action);
-// Strict parse of an action string (what a server does). Missing keys keep the SCR
-// defaults (0, gear 1); `focus` accepts 1..5 values (snakeoil sends 5) and keeps the first.
-// Values must be finite and in range.
+// Strict parse of an action string. Missing keys keep the SCR defaults (0, gear 1);
+// `focus` accepts 1..5 values (snakeoil sends 5) and keeps the first. Values must be finite
+// and in range; an unknown or duplicate key is an error.
 ScrParseStatus parseAction(std::string_view text, ScrAction& action);
+
+// What a stock-compatible parse (parseActionAsStock) corrected in one action. Each kind is
+// what the stock SCR server does silently.
+enum class ScrActionCorrection : int {
+  AccelClamped,   // accel outside [0, 1]: clamped
+  BrakeClamped,   // brake outside [0, 1]: clamped
+  ClutchClamped,  // clutch outside [0, 1]: clamped
+  SteerClamped,   // steer outside [-1, 1]: clamped
+  GearClamped,    // gear outside [-1, 6] or not an integer: clamped, truncated towards 0
+  FocusIgnored,   // focus outside [-90, 90]: no focus reading (the focus sensors read -1)
+  MetaIgnored,    // meta other than 0 or 1: taken as 0 (no restart)
+  UnknownKey,     // a group the protocol does not define: ignored
+  DuplicateKey,   // a key given twice: the first value counts
+};
+inline constexpr int kScrActionCorrectionKinds = 9;
+// "accel clamped", "focus outside [-90, 90]: no focus reading", ...
+const char* toString(ScrActionCorrection kind);
+
+struct ScrActionCorrections {
+  std::array<bool, kScrActionCorrectionKinds> seen{};  // by ScrActionCorrection
+  // The value as sent (for UnknownKey/DuplicateKey: the key), for logs.
+  std::array<std::string, kScrActionCorrectionKinds> value;
+  bool any() const;
+  bool has(ScrActionCorrection kind) const { return seen[static_cast<int>(kind)]; }
+};
+
+// An action as the stock SCR server takes it: values clamped into their ranges, focus
+// outside +-90 kept as sent (it means "no focus reading"), unknown keys ignored, each kind
+// noted in `corrections`. Fails only when the datagram cannot be parsed (malformed groups or
+// numbers) or carries a non-finite value (NaN, inf): the caller then applies a safe action.
+ScrParseStatus parseActionAsStock(std::string_view text, ScrAction& action,
+                                  ScrActionCorrections& corrections);
 
 // The 19 range-finder angles of the stock clients: -90..+90 degrees in steps of 10.
 std::array<double, kScrTrackSensors> defaultTrackSensorAngles();

@@ -57,12 +57,17 @@ struct TorcsLaunchOptions {
   // Stock robots racing too: (module, idx), e.g. {"bt", 0}.
   std::vector<std::pair<std::string, int>> opponents;
   int base_port = 3001;     // car idx i listens on UDP base_port + i
-  bool synchronous = true;  // TORCS waits for every action (see README)
-  // Synchronous only while the client answers within sync_timeout_s: after that TORCS
-  // brakes the car for one tick and sends the next state (a client pausing longer, e.g.
-  // for a learning update, sees the ticks move on; raise this for long pauses).
-  double sync_timeout_s = 5.0;  // sync mode: brake when no action comes in time
-  int sync_give_up = 60;        // sync mode: so many timeouts in a row end the race; 0 never
+  bool synchronous = true;  // TORCS waits for every action (see README); false: stock timed
+  // Synchronous only while the client answers within client_timeout_s: after that TORCS
+  // carries on in timed mode (10 ms a tick, the last action reused) until a client
+  // identifies again. A client pausing longer (e.g. for a learning update) must raise it.
+  double client_timeout_s = 1.0;
+  // Nothing from the client for this long (either mode): the race ends, torcs-bin exits and
+  // frees its ports. 0: never.
+  double client_gone_s = 30.0;
+  // false (stock): out-of-range values are clamped, unknown keys ignored, a focus outside
+  // +-90 means no focus reading; true: any of these brakes the car for that tick.
+  bool strict_actions = false;
   // The child gets SIGTERM when the thread that called start() ends (PR_SET_PDEATHSIG), so
   // a crashed or killed owner leaves no torcs-bin behind holding its ports. Call start()
   // from a thread that lives as long as TORCS should, or turn this off.

@@ -46,24 +46,16 @@ void torcsObservation(const torcs::ScrState& s, double* out) {
   out[28] = s.engine_rpm / kRpmScale;
 }
 
-int torcsAutomaticGear(const torcs::ScrState& s) {
-  // SCR championship sample driver (SimpleDriver): thresholds in SCR rpm, index gear-1.
-  static constexpr double kUp[6] = {5000, 6000, 6000, 6500, 7000, 0};
-  static constexpr double kDown[6] = {0, 2500, 3000, 3000, 3500, 3500};
-  const int gear = s.gear;
-  if (gear < 1) return 1;
-  if (gear > 6) return 6;
-  if (gear < 6 && s.engine_rpm >= kUp[gear - 1]) return gear + 1;
-  if (gear > 1 && s.engine_rpm <= kDown[gear - 1]) return gear - 1;
-  return gear;
-}
-
 TorcsEnv::TorcsEnv(TorcsEnvConfig config) : config_(std::move(config)) {
   if (config_.max_steps < 0 || config_.max_laps < 0 || config_.no_progress_grace_steps < 0)
     throw std::invalid_argument("TorcsEnv: max_steps, max_laps and no_progress_grace_steps must be >= 0");
   if (!(config_.step_timeout_s > 0.0) || !(config_.restart_timeout_s > 0.0))
     throw std::invalid_argument("TorcsEnv: step_timeout_s and restart_timeout_s must be > 0");
   if (config_.launch) {
+    if (!(config_.learner_pause_s > 0))
+      throw std::invalid_argument("TorcsEnv: learner_pause_s must be > 0 seconds");
+    config_.launch->client_timeout_s = config_.learner_pause_s;
+    config_.launch->client_gone_s = 0.0;
     launcher_ = std::make_unique<torcs::TorcsLauncher>(*config_.launch);
     config_.client.host = "127.0.0.1";
     config_.client.port = launcher_->port(0);
@@ -169,6 +161,7 @@ bool TorcsEnv::receiveAfterAction(torcs::ScrClient::Event& event, std::string& f
 
 void TorcsEnv::reset(Rng& /*rng*/, Step& step) {
   startEpisode();
+  gearbox_.reset();
   steps_ = 0;
   laps_ = 0;
   last_lap_time_ = 0.0;
@@ -212,7 +205,7 @@ void TorcsEnv::step(const Eigen::VectorXd& action, Step& step) {
   action_.throttle = std::clamp(action[1], 0.0, 1.0);
   action_.brake = std::clamp(action[2], 0.0, 1.0);
   action_.clutch = 0.0;
-  action_.gear = torcsAutomaticGear(state_);
+  action_.gear = gearbox_.gearFor(state_, static_cast<std::uint64_t>(steps_) + 1);
   action_.meta = 0;
   steering_change_ = std::fabs(steering - steering_);
   steering_ = steering;

@@ -1,5 +1,6 @@
 #include "rcbc/torcs/scr_codec.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -427,74 +428,154 @@ std::string formatAction(const ScrAction& action) {
   return out;
 }
 
-ScrParseStatus parseAction(std::string_view text, ScrAction& a) {
+namespace {
+
+struct ActionKey {
+  std::string_view name;
+  double lo, hi;
+  ScrActionCorrection correction;  // when a stock-compatible parse corrects it
+};
+constexpr int kActionKeys = 7;
+constexpr ActionKey kActionKeyTable[kActionKeys] = {{"accel", 0, 1, ScrActionCorrection::AccelClamped},
+                                                    {"brake", 0, 1, ScrActionCorrection::BrakeClamped},
+                                                    {"clutch", 0, 1, ScrActionCorrection::ClutchClamped},
+                                                    {"gear", -1, 6, ScrActionCorrection::GearClamped},
+                                                    {"steer", -1, 1, ScrActionCorrection::SteerClamped},
+                                                    {"focus", -90, 90, ScrActionCorrection::FocusIgnored},
+                                                    {"meta", 0, 1, ScrActionCorrection::MetaIgnored}};
+
+void setActionField(ScrAction& a, int key, double v) {
+  switch (key) {
+    case 0:
+      a.throttle = v;
+      break;
+    case 1:
+      a.brake = v;
+      break;
+    case 2:
+      a.clutch = v;
+      break;
+    case 3:
+      a.gear = static_cast<int>(v);
+      break;
+    case 4:
+      a.steering = v;
+      break;
+    case 5:
+      a.focus_deg = v;
+      break;
+    case 6:
+      a.meta = static_cast<int>(v);
+      break;
+  }
+}
+
+void note(ScrActionCorrections* c, ScrActionCorrection kind, std::string_view value) {
+  const int k = static_cast<int>(kind);
+  if (c->seen[k]) return;
+  c->seen[k] = true;
+  c->value[k].assign(value);
+}
+
+// The one action parser: strict when `corrections` is null, else as the stock server.
+ScrParseStatus parseActionImpl(std::string_view text, ScrAction& a, ScrActionCorrections* corrections) {
   a = ScrAction{};
-  std::string seen;  // names already read, separated by spaces (at most 7 short names)
+  if (corrections) *corrections = ScrActionCorrections{};
+  const bool strict = corrections == nullptr;
+  unsigned seen_keys = 0;  // bit k: kActionKeyTable[k] already read
   return scanGroups(text, [&](std::string_view name, std::size_t off, Tokens& tokens) {
-    struct Key {
-      std::string_view name;
-      double lo, hi;
-    };
-    static constexpr Key kKeys[] = {{"accel", 0, 1},  {"brake", 0, 1},    {"clutch", 0, 1}, {"gear", -1, 6},
-                                    {"steer", -1, 1}, {"focus", -90, 90}, {"meta", 0, 1}};
     int k = 0;
-    while (k < 7 && kKeys[k].name != name) ++k;
-    if (k == 7) return failure("unknown action key '" + std::string(name) + "'", off);
-    const std::string tag = " " + std::string(name) + " ";
-    if (seen.find(tag) != std::string::npos)
-      return failure("duplicate action key '" + std::string(name) + "'", off);
-    seen += tag;
+    while (k < kActionKeys && kActionKeyTable[k].name != name) ++k;
+    if (k == kActionKeys) {
+      if (strict) return failure("unknown action key '" + std::string(name) + "'", off);
+      note(corrections, ScrActionCorrection::UnknownKey, name);  // stock: ignored, whatever it holds
+      return ScrParseStatus{};
+    }
     double v[kScrFocusSensors];
-    ScrParseStatus r;
-    if (name == "focus") {
-      // snakeoil sends all five focus directions; the server uses the first.
-      std::string_view tok;
-      std::size_t tok_off = off;
-      int n = 0;
-      while (tokens.next(tok, tok_off)) {
-        if (n == kScrFocusSensors) return failure("action key 'focus' has more than 5 values", tok_off);
-        if (!parseDouble(tok, v[n]))
-          return failure("action 'focus' value " + quoted(tok) + " is not a finite number", tok_off);
-        ++n;
+    std::string_view tok, first_tok;
+    std::size_t tok_off = off;
+    int n = 0;
+    const int most = k == 5 ? kScrFocusSensors : 1;  // snakeoil sends all five focus directions
+    while (tokens.next(tok, tok_off)) {
+      if (n == most)
+        return failure(
+            "action key '" + std::string(name) + "' has more than " + std::to_string(most) + " value(s)",
+            tok_off);
+      if (!parseDouble(tok, v[n]))
+        return failure("action '" + std::string(name) + "' value " + quoted(tok) + " is not a finite number",
+                       tok_off);
+      if (n == 0) first_tok = tok;
+      ++n;
+    }
+    if (n == 0) return failure("action key '" + std::string(name) + "' has no value", off);
+    if (seen_keys & (1u << k)) {
+      if (strict) return failure("duplicate action key '" + std::string(name) + "'", off);
+      note(corrections, ScrActionCorrection::DuplicateKey, name);
+      return ScrParseStatus{};
+    }
+    seen_keys |= 1u << k;
+    const ActionKey& key = kActionKeyTable[k];
+    const bool integral = k == 3 || k == 6;
+    const bool in_range = v[0] >= key.lo && v[0] <= key.hi && (!integral || v[0] == std::floor(v[0]));
+    if (!in_range) {
+      if (strict) {
+        if (v[0] < key.lo || v[0] > key.hi)
+          return failure("action '" + std::string(name) + "' value " + std::to_string(v[0]) +
+                             " is outside [" + std::to_string(key.lo) + ", " + std::to_string(key.hi) + "]",
+                         off);
+        return failure(
+            "action '" + std::string(name) + "' value " + std::to_string(v[0]) + " is not an integer", off);
       }
-      if (n == 0) return failure("action key 'focus' has no value", off);
-    } else {
-      r = readNumbers(name, off, tokens, v, 1);
-      if (!r) return r;
+      note(corrections, key.correction, first_tok);
+      if (k == 5) {
+        // Kept as sent: out of range means "no focus reading" to the server.
+      } else if (k == 6) {
+        v[0] = 0.0;
+      } else {
+        v[0] = std::clamp(integral ? std::trunc(v[0]) : v[0], key.lo, key.hi);
+      }
     }
-    if (v[0] < kKeys[k].lo || v[0] > kKeys[k].hi)
-      return failure("action '" + std::string(name) + "' value " + std::to_string(v[0]) + " is outside [" +
-                         std::to_string(kKeys[k].lo) + ", " + std::to_string(kKeys[k].hi) + "]",
-                     off);
-    const bool integral = name == "gear" || name == "meta";
-    if (integral && v[0] != std::floor(v[0]))
-      return failure(
-          "action '" + std::string(name) + "' value " + std::to_string(v[0]) + " is not an integer", off);
-    switch (k) {
-      case 0:
-        a.throttle = v[0];
-        break;
-      case 1:
-        a.brake = v[0];
-        break;
-      case 2:
-        a.clutch = v[0];
-        break;
-      case 3:
-        a.gear = static_cast<int>(v[0]);
-        break;
-      case 4:
-        a.steering = v[0];
-        break;
-      case 5:
-        a.focus_deg = v[0];
-        break;
-      case 6:
-        a.meta = static_cast<int>(v[0]);
-        break;
-    }
+    setActionField(a, k, v[0]);
     return ScrParseStatus{};
   });
+}
+
+}  // namespace
+
+ScrParseStatus parseAction(std::string_view text, ScrAction& a) { return parseActionImpl(text, a, nullptr); }
+
+ScrParseStatus parseActionAsStock(std::string_view text, ScrAction& a, ScrActionCorrections& corrections) {
+  return parseActionImpl(text, a, &corrections);
+}
+
+bool ScrActionCorrections::any() const {
+  for (bool b : seen)
+    if (b) return true;
+  return false;
+}
+
+const char* toString(ScrActionCorrection kind) {
+  switch (kind) {
+    case ScrActionCorrection::AccelClamped:
+      return "accel outside [0, 1]: clamped";
+    case ScrActionCorrection::BrakeClamped:
+      return "brake outside [0, 1]: clamped";
+    case ScrActionCorrection::ClutchClamped:
+      return "clutch outside [0, 1]: clamped";
+    case ScrActionCorrection::SteerClamped:
+      return "steer outside [-1, 1]: clamped";
+    case ScrActionCorrection::GearClamped:
+      return "gear not an integer in [-1, 6]: clamped";
+    case ScrActionCorrection::FocusIgnored:
+      return "focus outside [-90, 90]: no focus reading";
+    case ScrActionCorrection::MetaIgnored:
+      return "meta neither 0 nor 1: taken as 0";
+    case ScrActionCorrection::UnknownKey:
+      return "unknown key: ignored";
+    case ScrActionCorrection::DuplicateKey:
+      return "duplicate key: the first value counts";
+  }
+  return "?";
 }
 
 std::array<double, kScrTrackSensors> defaultTrackSensorAngles() {

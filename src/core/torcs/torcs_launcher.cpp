@@ -102,9 +102,10 @@ void TorcsLaunchOptions::validate() const {
   if (cars < 1 || cars > kMaxCars) fail("cars must be in 1..10, got " + std::to_string(cars));
   if (base_port < 1024 || base_port + cars - 1 > 65535)
     fail("base_port must be in 1024..65535 with room for the cars, got " + std::to_string(base_port));
-  if (!(sync_timeout_s > 0) || !std::isfinite(sync_timeout_s))
-    fail("sync_timeout_s must be a positive number of seconds");
-  if (sync_give_up < 0) fail("sync_give_up must be >= 0 (0: never give up)");
+  if (!(client_timeout_s > 0) || !std::isfinite(client_timeout_s))
+    fail("client_timeout_s must be a positive number of seconds, got " + formatNumber(client_timeout_s));
+  if (!(client_gone_s >= 0) || !std::isfinite(client_gone_s))
+    fail("client_gone_s must be >= 0 seconds (0: never), got " + formatNumber(client_gone_s));
   in_addr addr{};
   if (inet_pton(AF_INET, bind_address.c_str(), &addr) != 1)
     fail("bind_address '" + bind_address + "' is not an IPv4 address");
@@ -297,8 +298,9 @@ void TorcsLauncher::writeRaceFiles() {
   replaceAll(robotdef, "@ROBOTS@", robots);
   replaceAll(robotdef, "@BASE_PORT@", std::to_string(options_.base_port));
   replaceAll(robotdef, "@MODE@", options_.synchronous ? "sync" : "timed");
-  replaceAll(robotdef, "@SYNC_TIMEOUT@", formatNumber(options_.sync_timeout_s));
-  replaceAll(robotdef, "@SYNC_GIVE_UP@", std::to_string(options_.sync_give_up));
+  replaceAll(robotdef, "@ACTIONS@", options_.strict_actions ? "strict" : "stock");
+  replaceAll(robotdef, "@CLIENT_TIMEOUT@", formatNumber(options_.client_timeout_s));
+  replaceAll(robotdef, "@CLIENT_GONE@", formatNumber(options_.client_gone_s));
   replaceAll(robotdef, "@BIND_ADDRESS@", options_.bind_address);
   writeFile(run / "data" / "drivers" / kModule / (std::string(kModule) + ".xml"), robotdef);
 }
