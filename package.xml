@@ -30,6 +30,7 @@
   <depend>eigen</depend>
   <depend>mujoco</depend>
   <depend>yaml-cpp</depend>
+  <build_depend>libcli11-dev</build_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
