@@ -29,6 +29,7 @@ namespace rcbc_ros {
 using rcbc::torcs::ScrAction;
 using rcbc::torcs::ScrClient;
 using rcbc::torcs::ScrState;
+using rcbc::torcs::TorcsSession;
 
 namespace {
 
@@ -38,16 +39,6 @@ constexpr double kDeathCheckPeriod = 0.1;
 // roscore lost: brake until the car is this slow (m/s), for at most this long (s, wall).
 constexpr double kStandstill_mps = 0.1;
 constexpr double kMasterLossBrakeLimit = 10.0;
-
-std::string describeExit(const rcbc::torcs::TorcsExit& e) {
-  if (e.signaled) {
-    const char* name = ::sigabbrev_np(e.signal);
-    return "was killed by signal " + std::to_string(e.signal) +
-           (name ? std::string(" (SIG") + name + ")" : "");
-  }
-  if (e.exited) return "exited with status " + std::to_string(e.code);
-  return "ended";
-}
 
 constexpr const char* kWhere = "config/torcs_bridge.yaml or the launch file";
 
@@ -134,7 +125,9 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
   cc.handshake_timeout_s = params_.handshake_timeout;
   cc.init_retry_interval_s = 0.1;  // a relaunched TORCS listens within tens of ms: reconnect fast
   cc.receive_timeout_s = params_.receive_timeout;
-  client_ = std::make_unique<ScrClient>(cc);
+  rcbc::torcs::TorcsSessionConfig session;
+  session.client = cc;
+  session.death_check_s = kDeathCheckPeriod;
   if (params_.launch_torcs) {
     rcbc::torcs::TorcsLaunchOptions lo;
     lo.track_name = params_.track;
@@ -150,8 +143,11 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
     // synchronous rather than running on in timed mode after the stock 1 s.
     lo.client_timeout_s = 5.0;
     lo.validate();  // throws naming the option
-    launcher_ = std::make_unique<rcbc::torcs::TorcsLauncher>(lo);
+    session.launch = lo;
   }
+  session_ = std::make_unique<rcbc::torcs::TorcsSession>(session);
+  launcher_ = session_->launcher();
+  client_ = &session_->client();
 
   updater_.setHardwareIDf("scr://%s:%d", cc.host.c_str(), cc.port);
   updater_.add("SCR link", this, &TorcsBridge::diagnoseLink);
@@ -167,8 +163,7 @@ bool TorcsBridge::masterLost() const { return master_watch_->lost(); }
 
 TorcsBridge::~TorcsBridge() {
   master_watch_.reset();
-  client_->close();
-  launcher_.reset();  // stops TORCS when this node started it
+  session_.reset();  // stops TORCS when this node started it
 }
 
 void TorcsBridge::commandCallback(const ros::MessageEvent<rcbc::VehicleCommand const>& event) {
@@ -216,7 +211,7 @@ bool TorcsBridge::establishLink(bool relaunch) {
       if (launcher_ && (relaunch || !launcher_->isRunning())) {
         link_state_ = "relaunching TORCS";
         ROS_WARN("torcs_bridge: relaunching TORCS");
-        launcher_->relaunch();
+        session_->relaunch();
         ++counters_.relaunches;
       }
       link_state_ = "handshake";
@@ -375,13 +370,10 @@ void TorcsBridge::performRestart() {
   restart_cv_.notify_all();
 }
 
-bool TorcsBridge::recoverFromTorcsDeath(std::uint64_t race_ticks, int pid) {
+bool TorcsBridge::recoverFromTorcsDeath(std::uint64_t race_ticks) {
   ++counters_.torcs_deaths;
   lost_ticks_ = race_ticks;
-  std::ostringstream what;
-  what << "TORCS (torcs-bin, pid " << pid << ") " << describeExit(launcher_->lastExit()) << " at tick "
-       << race_ticks << " of the race";
-  last_torcs_death_ = what.str();
+  last_torcs_death_ = session_->lastDeath() + " at tick " + std::to_string(race_ticks) + " of the race";
   torcs_down_ = true;
   outage_start_ = last_state_wall_.isZero() ? ros::WallTime::now() : last_state_wall_;
   {
@@ -473,10 +465,10 @@ void TorcsBridge::run() {
     }
     if (restart) performRestart();
 
-    const ScrClient::Event event = client_->receive(state, slice);
-    const int torcs_pid = launcher_ ? static_cast<int>(launcher_->pid()) : -1;  // forgotten once reaped
+    // The session notices our own TORCS dying within kDeathCheckPeriod (Event::Died).
+    const TorcsSession::Event event = session_->receive(state, slice);
     switch (event) {
-      case ScrClient::Event::State: {
+      case TorcsSession::Event::State: {
         consecutive_timeouts = 0;
         silent_s = 0.0;
         race_ticks = state.has_tick ? state.tick : race_ticks + 1;
@@ -505,14 +497,13 @@ void TorcsBridge::run() {
         paceRealTime(stamp);
         break;
       }
-      case ScrClient::Event::Timeout:
-        if (launcher_ && !launcher_->isRunning()) {
-          if (!recoverFromTorcsDeath(race_ticks, torcs_pid)) return;
-          consecutive_timeouts = 0;
-          silent_s = 0.0;
-          race_ticks = 0;
-          break;
-        }
+      case TorcsSession::Event::Died:
+        if (!recoverFromTorcsDeath(race_ticks)) return;
+        consecutive_timeouts = 0;
+        silent_s = 0.0;
+        race_ticks = 0;
+        break;
+      case TorcsSession::Event::Timeout:
         silent_s += slice;
         if (silent_s + 1e-9 < params_.receive_timeout) break;  // not yet a receive timeout
         silent_s = 0.0;
@@ -521,20 +512,20 @@ void TorcsBridge::run() {
         link_state_ = "no state for " + std::to_string(consecutive_timeouts * params_.receive_timeout) + " s";
         ROS_WARN_THROTTLE(5.0, "torcs_bridge: %s from %s:%d", link_state_.c_str(),
                           client_->config().host.c_str(), client_->config().port);
-        if (consecutive_timeouts >= 3 || (launcher_ && !launcher_->isRunning())) {
+        if (consecutive_timeouts >= 3 || !session_->serverRunning()) {
           ++counters_.reconnects;
           if (!establishLink(launcher_ != nullptr)) return;
           consecutive_timeouts = 0;
           race_ticks = 0;
         }
         break;
-      case ScrClient::Event::Restart:
+      case TorcsSession::Event::Restart:
         ROS_INFO("torcs_bridge: the SCR server restarted the race");
         ++counters_.reconnects;
         if (!establishLink(false)) return;
         race_ticks = 0;
         break;
-      case ScrClient::Event::Shutdown:
+      case TorcsSession::Event::Shutdown:
         ROS_INFO("torcs_bridge: race over (***shutdown***)");
         link_state_ = "race over";
         if (params_.exit_at_race_end) {

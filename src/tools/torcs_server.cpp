@@ -31,12 +31,6 @@ struct Instance {
   bool finished = false;
 };
 
-std::string describeExit(const rcbc::torcs::TorcsExit& e) {
-  if (e.signaled) return "killed by signal " + std::to_string(e.signal) + " (" + ::strsignal(e.signal) + ")";
-  if (e.exited) return "exited with status " + std::to_string(e.code);
-  return "ended";
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -160,7 +154,7 @@ int main(int argc, char** argv) {
         if (in.finished || in.torcs->isRunning()) continue;
         const rcbc::torcs::TorcsExit e = in.torcs->lastExit();
         std::printf("torcs_server: instance %d: race %d over, torcs-bin %s\n", i, in.races_started,
-                    describeExit(e).c_str());
+                    rcbc::torcs::toString(e).c_str());
         if (!e.exited || e.code != 0) std::printf("%s\n", in.torcs->logTail(800).c_str());
         if (episodes == 0 || in.races_started < episodes) {
           startRace(i);

@@ -3,10 +3,12 @@
 // top). One step = one SCR state received + one action sent = 20 ms of simulated time.
 // Target: >= 10,000 steps/s per TORCS instance (200x real time).
 //
-//   torcs_steps [steps per instance = 30000] [instances = 1]
+//   torcs_steps [steps per instance = 30000] [instances = 1] [--runs N] [--no-env]
 //
 // Prints wall-clock steps/s, and CPU time per step of this process and of torcs-bin (from
 // /proc), since the machine is shared and wall-clock figures move with its load.
+#include <CLI/CLI.hpp>
+
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -58,8 +60,11 @@ ScrAction followAxis(const ScrState& s) {
   return a;
 }
 
-TorcsLaunchOptions launchOptions(int port) {
+// cpu >= 0: torcs-bin and the calling (client) thread both run on that CPU only.
+TorcsLaunchOptions launchOptions(int port, int cpu) {
+  if (cpu >= 0) pinCallingThreadToCpu(cpu);
   TorcsLaunchOptions o;
+  o.cpu = cpu;
   o.base_port = port;
   o.laps = 1000;  // never ends during the benchmark
   o.synchronous = true;
@@ -82,8 +87,8 @@ struct Result {
 };
 
 // Bare ScrClient loop.
-Result runClient(int port, long steps) {
-  TorcsLauncher launcher(launchOptions(port));
+Result runClient(int port, long steps, int cpu) {
+  TorcsLauncher launcher(launchOptions(port, cpu));
   launcher.start();
   ScrClient client(clientConfig(port));
   client.connect();
@@ -119,8 +124,8 @@ Result runClient(int port, long steps) {
 }
 
 // The same through TorcsEnv (caller-owned Step, no allocation per step).
-Result runEnv(int port, long steps) {
-  TorcsLauncher launcher(launchOptions(port));
+Result runEnv(int port, long steps, int cpu) {
+  TorcsLauncher launcher(launchOptions(port, cpu));
   launcher.start();
   rcbc::envs::TorcsEnvConfig config;
   config.client = clientConfig(port);
@@ -158,6 +163,17 @@ Result runEnv(int port, long steps) {
   return r;
 }
 
+// Steps per second per instance of one run (the slowest instance's wall time).
+double stepsPerInstance(const std::vector<Result>& results) {
+  long steps = 0;
+  double wall = 0;
+  for (const Result& r : results) {
+    steps += r.steps;
+    wall = std::max(wall, r.wall_s);
+  }
+  return steps / wall / static_cast<double>(results.size());
+}
+
 void print(const char* what, int instances, const std::vector<Result>& results) {
   long steps = 0;
   double wall = 0, client = 0, torcs = 0;
@@ -183,14 +199,15 @@ void print(const char* what, int instances, const std::vector<Result>& results) 
 }
 
 template <typename Run>
-std::vector<Result> parallel(int instances, long steps, int port0, Run run) {
+std::vector<Result> parallel(int instances, long steps, int port0, bool pin, Run run) {
+  const int cpus = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<Result> results(instances);
   std::vector<std::thread> threads;
   std::atomic<bool> failed{false};
   for (int k = 0; k < instances; ++k)
     threads.emplace_back([&, k] {
       try {
-        results[k] = run(port0 + 10 * k, steps);
+        results[k] = run(port0 + 10 * k, steps, pin ? k % cpus : -1);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "instance %d: %s\n", k, e.what());
         failed = true;
@@ -204,21 +221,49 @@ std::vector<Result> parallel(int instances, long steps, int port0, Run run) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const long steps = argc > 1 ? std::stol(argv[1]) : 30000;
-  const int instances = argc > 2 ? std::stoi(argv[2]) : 1;
-  if (steps <= 0 || instances <= 0) {
-    std::fprintf(stderr, "usage: torcs_steps [steps per instance > 0] [instances > 0]\n");
-    return 2;
-  }
+  long steps = 30000;
+  int instances = 1, runs = 1;
+  bool env = true, pin = false;
+  CLI::App app{
+      "Synchronous SCR steps per second against real TORCS 1.3.7 (console mode), through ScrClient "
+      "and through TorcsEnv; every run is printed",
+      "torcs_steps"};
+  app.add_option("steps", steps, "steps per instance and run")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("instances", instances, "TORCS instances side by side")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--runs", runs, "repeat the measurement this many times (fresh TORCS each time)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  app.add_flag("!--no-env", env, "measure only the bare ScrClient loop");
+  app.add_flag("--pin", pin,
+               "run instance k's torcs-bin and its client thread on CPU k mod the CPU count (one CPU hands "
+               "each tick to the other process without waking an idle CPU)");
+  CLI11_PARSE(app, argc, argv);
   const int port0 = 21000 + static_cast<int>(::getpid() % 1000) * 10;
-  std::printf("TORCS 1.3.7 console mode, synchronous, g-track-1, car1-trb1, %u CPU cores\n",
-              std::thread::hardware_concurrency());
+  std::printf("TORCS 1.3.7 console mode, synchronous, g-track-1, car1-trb1, %u CPU cores%s\n",
+              std::thread::hardware_concurrency(), pin ? ", each instance pinned to one CPU" : "");
+  std::vector<double> per_instance;
   try {
-    print("ScrClient", instances, parallel(instances, steps, port0, runClient));
-    print("TorcsEnv", instances, parallel(instances, steps, port0 + 5000, runEnv));
+    for (int run = 1; run <= runs; ++run) {
+      if (runs > 1) std::printf("run %d of %d\n", run, runs);
+      const std::vector<Result> results = parallel(instances, steps, port0, pin, runClient);
+      print("ScrClient", instances, results);
+      per_instance.push_back(stepsPerInstance(results));
+      if (env) print("TorcsEnv", instances, parallel(instances, steps, port0 + 5000, pin, runEnv));
+      std::fflush(stdout);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "torcs_steps: %s\n", e.what());
     return 1;
+  }
+  if (runs > 1) {
+    const auto [lo, hi] = std::minmax_element(per_instance.begin(), per_instance.end());
+    std::printf("ScrClient steps/s per instance over %d runs: min %.0f, max %.0f:", runs, *lo, *hi);
+    for (double x : per_instance) std::printf(" %.0f", x);
+    std::printf("\n");
   }
   return 0;
 }

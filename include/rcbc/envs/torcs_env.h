@@ -54,6 +54,7 @@
 #include "rcbc/torcs/gearbox.h"
 #include "rcbc/torcs/scr_client.h"
 #include "rcbc/torcs/torcs_launcher.h"
+#include "rcbc/torcs/torcs_session.h"
 
 namespace rcbc::envs {
 
@@ -100,26 +101,25 @@ class TorcsEnv : public Env {
 
   // The latest state (SI units), e.g. for logging or a scripted driver.
   const torcs::ScrState& state() const { return state_; }
-  const torcs::ScrClient& client() const { return *client_; }
+  const torcs::ScrClient& client() const { return session_->client(); }
   int stepsInEpisode() const { return steps_; }
-  int relaunches() const { return relaunches_; }
+  int relaunches() const { return session_->relaunches(); }
   // Episodes ended because the server died or went silent, and the steps lost with them (the
   // one in flight when it happened).
   int serverFailures() const { return server_failures_; }
   long long lostSteps() const { return lost_steps_; }
   // The env's own TORCS when config.launch was set, else null.
-  torcs::TorcsLauncher* launcher() { return launcher_.get(); }
+  torcs::TorcsLauncher* launcher() { return session_->launcher(); }
 
  private:
   void startEpisode();
   void relaunchServer(const std::string& why);
   void fill(Step& step) const;
   // Waits for the answer to an action; false when the server died or stayed silent.
-  bool receiveAfterAction(torcs::ScrClient::Event& event, std::string& failure);
+  bool receiveAfterAction(torcs::TorcsSession::Event& event, std::string& failure);
 
   TorcsEnvConfig config_;
-  std::unique_ptr<torcs::TorcsLauncher> launcher_;  // declared first: outlives the client
-  std::unique_ptr<torcs::ScrClient> client_;
+  std::unique_ptr<torcs::TorcsSession> session_;  // the SCR link, the own TORCS, relaunches
   torcs::ScrState state_;
   torcs::ScrAction action_;
   torcs::Gearbox gearbox_;
@@ -127,7 +127,6 @@ class TorcsEnv : public Env {
   bool server_gone_ = false;  // ***shutdown*** seen: only a relaunch helps
   int steps_ = 0;
   int laps_ = 0;
-  int relaunches_ = 0;
   int server_failures_ = 0;
   long long lost_steps_ = 0;
   double last_lap_time_ = 0.0;

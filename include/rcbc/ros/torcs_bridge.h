@@ -42,10 +42,7 @@
 #include "rcbc/torcs/command_arbiter.h"
 #include "rcbc/torcs/gearbox.h"
 #include "rcbc/torcs/scr_client.h"
-
-namespace rcbc::torcs {
-class TorcsLauncher;
-}
+#include "rcbc/torcs/torcs_session.h"
 
 namespace rcbc_ros {
 
@@ -137,7 +134,7 @@ class TorcsBridge {
   void paceRealTime(const ros::Time& sim_now);
   void performRestart();
   // torcs-bin ended on its own: report, drop commands, relaunch. False when ros::ok() ended first.
-  bool recoverFromTorcsDeath(std::uint64_t race_ticks, int pid);
+  bool recoverFromTorcsDeath(std::uint64_t race_ticks);
   // Logs the outage once the relaunched TORCS sends its first state.
   void reportRecovery();
   void diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -152,8 +149,11 @@ class TorcsBridge {
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   diagnostic_updater::Updater updater_;
 
-  std::unique_ptr<rcbc::torcs::TorcsLauncher> launcher_;
-  std::unique_ptr<rcbc::torcs::ScrClient> client_;
+  // The SCR link, the TORCS launched here (if any) and its relaunches; launcher_ (null when
+  // not launching) and client_ point into it.
+  std::unique_ptr<rcbc::torcs::TorcsSession> session_;
+  rcbc::torcs::TorcsLauncher* launcher_ = nullptr;
+  rcbc::torcs::ScrClient* client_ = nullptr;
   std::unique_ptr<MasterWatch> master_watch_;
 
   // Simulated time: tick x 20 ms plus an offset that keeps /clock monotonic across restarts

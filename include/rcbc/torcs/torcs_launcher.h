@@ -72,6 +72,10 @@ struct TorcsLaunchOptions {
   // a crashed or killed owner leaves no torcs-bin behind holding its ports. Call start()
   // from a thread that lives as long as TORCS should, or turn this off.
   bool die_with_parent = true;
+  // Runs torcs-bin on this CPU only (sched_setaffinity), -1: wherever the kernel likes. A
+  // synchronous client on the same CPU hands each tick over without waking an idle CPU
+  // (pinCallingThreadToCpu); see test/bench/torcs_steps.cpp.
+  int cpu = -1;
   std::string bind_address = "127.0.0.1";
   bool graphics = false;      // false: console mode (-r), no display needed
   std::string run_dir;        // empty: a new dir under $TMPDIR (or /tmp)
@@ -92,6 +96,13 @@ struct TorcsExit {
   bool signaled = false;  // killed, `signal` valid
   int signal = 0;
 };
+
+// Runs the calling thread on `cpu` only (e.g. the SCR client of a TORCS launched with
+// TorcsLaunchOptions::cpu). Throws TorcsLaunchError naming the CPU.
+void pinCallingThreadToCpu(int cpu);
+
+// "was killed by signal 9 (SIGKILL)", "exited with status 0", "ended".
+std::string toString(const TorcsExit& exit);
 
 class TorcsLauncher {
  public:

@@ -19,8 +19,6 @@ constexpr double kTrackScale_m = 200.0;
 constexpr double kSpeedScale_mps = 300.0 / 3.6;  // gym_torcs divides km/h by 300
 constexpr double kWheelSpinScale_rad_s = 100.0;
 constexpr double kRpmScale = 10000.0;
-// The env's own TORCS is checked for having died this often while a step waits (s).
-constexpr double kDeathCheckPeriod_s = 0.1;
 
 enum Metric {
   kSpeed,
@@ -51,21 +49,21 @@ TorcsEnv::TorcsEnv(TorcsEnvConfig config) : config_(std::move(config)) {
     throw std::invalid_argument("TorcsEnv: max_steps, max_laps and no_progress_grace_steps must be >= 0");
   if (!(config_.step_timeout_s > 0.0) || !(config_.restart_timeout_s > 0.0))
     throw std::invalid_argument("TorcsEnv: step_timeout_s and restart_timeout_s must be > 0");
+  torcs::TorcsSessionConfig session;
+  session.client = config_.client;
+  session.relaunch = config_.relaunch;
   if (config_.launch) {
     if (!(config_.learner_pause_s > 0))
       throw std::invalid_argument("TorcsEnv: learner_pause_s must be > 0 seconds");
-    config_.launch->client_timeout_s = config_.learner_pause_s;
-    config_.launch->client_gone_s = 0.0;
-    launcher_ = std::make_unique<torcs::TorcsLauncher>(*config_.launch);
-    config_.client.host = "127.0.0.1";
-    config_.client.port = launcher_->port(0);
-    if (!config_.relaunch) config_.relaunch = [l = launcher_.get()] { l->relaunch(); };
+    session.launch = *config_.launch;
+    session.launch->client_timeout_s = config_.learner_pause_s;
+    session.launch->client_gone_s = 0.0;
   }
-  if (config_.reset_by_relaunch && !config_.relaunch)
+  session_ = std::make_unique<torcs::TorcsSession>(std::move(session));
+  if (config_.reset_by_relaunch && !session_->canRelaunch())
     throw std::invalid_argument(
         "TorcsEnv: reset_by_relaunch needs a relaunch callback or TorcsEnvConfig::launch");
-  client_ = std::make_unique<torcs::ScrClient>(config_.client);
-  if (launcher_) launcher_->start();
+  session_->start();
 }
 
 Space TorcsEnv::observationSpace() const {
@@ -90,73 +88,46 @@ std::vector<std::string> TorcsEnv::metricNames() const {
 }
 
 void TorcsEnv::relaunchServer(const std::string& why) {
-  if (!config_.relaunch)
+  if (!session_->canRelaunch())
     throw std::runtime_error("TorcsEnv: " + why +
                              " and no relaunch callback is set (give TorcsEnvConfig::relaunch, " +
-                             "e.g. from TorcsLauncher, or restart the server at " + config_.client.host +
-                             ":" + std::to_string(config_.client.port) + ")");
-  client_->close();
-  config_.relaunch();
-  ++relaunches_;
+                             "e.g. from TorcsLauncher, or restart the server at " + session_->where() + ")");
+  session_->relaunch();
   server_gone_ = false;
 }
 
 void TorcsEnv::startEpisode() {
   // Died between episodes (or during the last one): only a relaunch helps.
-  if (launcher_ && ever_connected_ && !launcher_->isRunning()) server_gone_ = true;
+  if (ever_connected_ && !session_->serverRunning()) server_gone_ = true;
   if (!ever_connected_) {
     ever_connected_ = true;
   } else if (server_gone_) {
     relaunchServer("the server ended the race (***shutdown***)");
   } else if (config_.reset_by_relaunch) {
     relaunchServer("reset_by_relaunch");
-  } else if (client_->connected() && !client_->requestRestart(config_.restart_timeout_s)) {
+  } else if (session_->client().connected() && !session_->requestRestart(config_.restart_timeout_s)) {
     relaunchServer("the server did not confirm a restart (meta 1) within " +
                    std::to_string(config_.restart_timeout_s) + " s");
   }
-  client_->connect();
+  session_->connect();
   // The first state of the race: a stock server sends it once the handshake is done.
-  const auto event = client_->receive(state_, config_.step_timeout_s);
-  if (event != torcs::ScrClient::Event::State)
-    throw std::runtime_error(std::string("TorcsEnv: expected the first state from ") + config_.client.host +
-                             ":" + std::to_string(config_.client.port) + " after the handshake, got " +
-                             torcs::toString(event));
+  const auto event = session_->receive(state_, config_.step_timeout_s);
+  if (event != torcs::TorcsSession::Event::State)
+    throw std::runtime_error("TorcsEnv: expected the first state from " + session_->where() +
+                             " after the handshake, got " + torcs::toString(event));
 }
 
-bool TorcsEnv::receiveAfterAction(torcs::ScrClient::Event& event, std::string& failure) {
-  const std::string where = config_.client.host + ":" + std::to_string(config_.client.port);
-  if (!launcher_) {
-    event = client_->receive(state_, config_.step_timeout_s);
-    if (event != torcs::ScrClient::Event::Timeout) return true;
-    failure = "no state from the SCR server at " + where + " within " +
-              std::to_string(config_.step_timeout_s) + " s of an action (TORCS stuck or gone?)";
+bool TorcsEnv::receiveAfterAction(torcs::TorcsSession::Event& event, std::string& failure) {
+  event = session_->receive(state_, config_.step_timeout_s);
+  if (event == torcs::TorcsSession::Event::Died) {
+    failure = session_->lastDeath() + " during a step";
     return false;
   }
-  // Our own TORCS: wait in short slices and look at the process in between, so a killed
-  // torcs-bin is noticed at once instead of after step_timeout_s.
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(config_.step_timeout_s);
-  while (true) {
-    const double left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
-    event = client_->receive(state_, std::clamp(left, 0.0, kDeathCheckPeriod_s));
-    if (event != torcs::ScrClient::Event::Timeout) return true;
-    const pid_t pid = launcher_->pid();  // isRunning() forgets it once the process is reaped
-    if (!launcher_->isRunning()) {
-      const torcs::TorcsExit& e = launcher_->lastExit();
-      failure = "TORCS (torcs-bin, pid " + std::to_string(pid) + ") " +
-                (e.signaled
-                     ? "was killed by signal " + std::to_string(e.signal) + " (" + ::strsignal(e.signal) + ")"
-                 : e.exited ? "exited with status " + std::to_string(e.code)
-                            : std::string("ended")) +
-                " during a step";
-      return false;
-    }
-    if (left <= 0.0) {
-      failure = "no state from our TORCS at " + where + " within " + std::to_string(config_.step_timeout_s) +
-                " s of an action (torcs-bin runs but is stuck)";
-      return false;
-    }
-  }
+  if (event != torcs::TorcsSession::Event::Timeout) return true;
+  failure = "no state from the SCR server at " + session_->where() + " within " +
+            std::to_string(config_.step_timeout_s) + " s of an action (" +
+            (session_->launcher() ? "torcs-bin runs but is stuck" : "TORCS stuck or gone?") + ")";
+  return false;
 }
 
 void TorcsEnv::reset(Rng& /*rng*/, Step& step) {
@@ -197,7 +168,7 @@ void TorcsEnv::step(const Eigen::VectorXd& action, Step& step) {
                                    : i == 1 ? "throttle"
                                             : "brake") +
                                   ") is not finite");
-  if (!client_->connected() || server_gone_)
+  if (!session_->client().connected() || server_gone_)
     throw std::logic_error("TorcsEnv: step() before reset() or after the episode ended");
 
   const double steering = std::clamp(action[0], -1.0, 1.0);
@@ -212,8 +183,8 @@ void TorcsEnv::step(const Eigen::VectorXd& action, Step& step) {
 
   const double prev_damage = state_.damage;
   const double prev_lap_time = state_.current_lap_time_s;
-  client_->sendAction(action_);
-  torcs::ScrClient::Event event;
+  session_->sendAction(action_);
+  torcs::TorcsSession::Event event;
   std::string failure;
   const auto t0 = std::chrono::steady_clock::now();
   const bool answered = receiveAfterAction(event, failure);
@@ -221,7 +192,7 @@ void TorcsEnv::step(const Eigen::VectorXd& action, Step& step) {
   step.terminated = step.truncated = step.diverged = false;
   step.discrete_state = -1;
   if (!answered) {
-    if (!config_.relaunch) throw std::runtime_error("TorcsEnv: " + failure);
+    if (!session_->canRelaunch()) throw std::runtime_error("TorcsEnv: " + failure);
     // The episode ends here, observed from the last state; reset() relaunches the server.
     ++server_failures_;
     ++lost_steps_;
@@ -236,10 +207,10 @@ void TorcsEnv::step(const Eigen::VectorXd& action, Step& step) {
     fill(step);
     return;
   }
-  if (event != torcs::ScrClient::Event::State) {
+  if (event != torcs::TorcsSession::Event::State) {
     // The server ended (shutdown) or restarted the race by itself: the episode stops here,
     // observed from the last state we have.
-    server_gone_ = event == torcs::ScrClient::Event::Shutdown;
+    server_gone_ = event == torcs::TorcsSession::Event::Shutdown;
     step.truncated = true;
     fill(step);
     return;

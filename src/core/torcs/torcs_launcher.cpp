@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
@@ -92,6 +93,27 @@ void linkEntries(const fs::path& from, const fs::path& to, const std::string& sk
 
 }  // namespace
 
+void pinCallingThreadToCpu(int cpu) {
+  cpu_set_t cpus;
+  CPU_ZERO(&cpus);
+  if (cpu < 0 || cpu >= CPU_SETSIZE)
+    throw TorcsLaunchError("pinCallingThreadToCpu: no CPU " + std::to_string(cpu));
+  CPU_SET(cpu, &cpus);
+  if (sched_setaffinity(0, sizeof cpus, &cpus) != 0)  // 0: the calling thread
+    throw TorcsLaunchError("pinCallingThreadToCpu: cannot run on CPU " + std::to_string(cpu) + ": " +
+                           std::strerror(errno));
+}
+
+std::string toString(const TorcsExit& e) {
+  if (e.signaled) {
+    const char* name = ::sigabbrev_np(e.signal);
+    return "was killed by signal " + std::to_string(e.signal) +
+           (name ? std::string(" (SIG") + name + ")" : "");
+  }
+  if (e.exited) return "exited with status " + std::to_string(e.code);
+  return "ended";
+}
+
 void TorcsLaunchOptions::validate() const {
   auto fail = [](const std::string& what) { throw TorcsLaunchError("TorcsLaunchOptions: " + what); };
   if (!plainName(track_name)) fail("track_name '" + track_name + "' is not a plain directory name");
@@ -115,6 +137,10 @@ void TorcsLaunchOptions::validate() const {
     if (idx < 0 || idx > 99) fail("opponent idx " + std::to_string(idx) + " out of 0..99");
   }
   if (cars + static_cast<int>(opponents.size()) > 40) fail("at most 40 cars in a race");
+  const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
+  if (cpu < -1 || (cpus > 0 && cpu >= cpus))
+    fail("cpu " + std::to_string(cpu) + " is not one of this machine's CPUs 0.." + std::to_string(cpus - 1) +
+         " (-1: any)");
 }
 
 TorcsLauncher::TorcsLauncher(TorcsLaunchOptions options) : options_(std::move(options)) {
@@ -372,6 +398,9 @@ void TorcsLauncher::start() {
   if (pipe2(pipefd, O_CLOEXEC) != 0)
     throw TorcsLaunchError(std::string("TorcsLauncher: pipe2(): ") + std::strerror(errno));
   const bool die_with_parent = options_.die_with_parent;
+  cpu_set_t cpus;
+  CPU_ZERO(&cpus);
+  if (options_.cpu >= 0) CPU_SET(options_.cpu, &cpus);
   const pid_t parent = getpid();
   const pid_t child = fork();
   if (child < 0) {
@@ -383,6 +412,11 @@ void TorcsLauncher::start() {
     // Child: only async-signal-safe calls until exec; everything was prepared before fork.
     ::close(pipefd[0]);
     setpgid(0, 0);  // own process group: stop() can signal the whole group
+    if (options_.cpu >= 0 && sched_setaffinity(0, sizeof cpus, &cpus) != 0) {
+      const int err = errno;
+      (void)!::write(pipefd[1], &err, sizeof err);
+      _exit(127);
+    }
     if (die_with_parent) {
       prctl(PR_SET_PDEATHSIG, SIGTERM);
       if (getppid() != parent) _exit(127);  // the parent died before prctl
