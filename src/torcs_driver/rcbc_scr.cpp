@@ -224,7 +224,8 @@ struct Robot {
   bool timed_fallback = false;       // sync mode, but the client timed out: served in timed mode
   Clock::time_point last_heard{};    // the client's latest datagram (or its identification)
   double rcvtimeo_s = -1.0;          // the socket's SO_RCVTIMEO, -1 unknown
-  std::string out;                   // state string buffer (reused)
+  rcbc::torcs::ScrState state;       // the state being sent (reused)
+  std::string out;                   // its text (reused)
 };
 
 Params g_params;
@@ -413,9 +414,6 @@ void appendNumbers(std::string& out, const char* name, const double* v, int n, i
   }
   out += ')';
 }
-void appendNumber(std::string& out, const char* name, double v, int digits = 6) {
-  appendNumbers(out, name, &v, 1, digits);
-}
 void appendInteger(std::string& out, const char* name, long long v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "(%s %lld)", name, v);
@@ -467,32 +465,44 @@ void buildState(int index, Robot& r, tCarElt* car, tSituation* s) {
   double wheels[4];
   for (int i = 0; i < 4; ++i) wheels[i] = car->_wheelSpinVel(i);
 
-  std::string& out = r.out;
-  out.clear();
-  appendNumber(out, "angle", angle);
-  appendNumber(out, "curLapTime", car->_curLapTime);
-  appendNumber(out, "damage", car->_dammage);
-  appendNumber(out, "distFromStart", car->race.distFromStartLine);
-  appendNumber(out, "distRaced", r.dist_raced);
-  appendNumber(out, "fuel", car->_fuel);
-  appendInteger(out, "gear", car->_gear);
-  appendNumber(out, "lastLapTime", car->_lastLapTime);
-  appendNumbers(out, "opponents", opponents, kOpponentSensors);
-  appendInteger(out, "racePos", car->race.pos);
+  rcbc::torcs::ScrState& st = r.state;
+  st.angle_rad = angle;
+  st.current_lap_time_s = car->_curLapTime;
+  st.damage = car->_dammage;
+  st.distance_from_start_m = car->race.distFromStartLine;
+  st.distance_raced_m = r.dist_raced;
+  st.fuel_l = car->_fuel;
+  st.gear = car->_gear;
+  st.last_lap_time_s = car->_lastLapTime;
+  std::copy(std::begin(opponents), std::end(opponents), st.opponents_m.begin());
+  st.race_position = car->race.pos;
   // Like the stock server: _enginerpm (rad/s) times 10, which existing clients' gear
   // shifting is tuned to.
-  appendNumber(out, "rpm", car->_enginerpm * 10.0);
-  appendNumber(out, "speedX", car->_speed_x * 3.6);
-  appendNumber(out, "speedY", car->_speed_y * 3.6);
-  appendNumber(out, "speedZ", car->_speed_z * 3.6);
-  appendNumbers(out, "track", track, kTrackSensors);
-  appendNumber(out, "trackPos", track_pos);
-  appendNumbers(out, "wheelSpinVel", wheels, 4);
-  appendNumber(out, "z", car->_pos_Z - RtTrackHeightL(&car->_trkPos));
-  appendNumbers(out, "focus", focus, kFocusSensors);
-  appendInteger(out, "tick", static_cast<long long>(r.tick));
-  const double pose[3] = {car->_pos_X, car->_pos_Y, normPi(car->_yaw)};
-  appendNumbers(out, "pose", pose, 3, 9);
+  st.engine_rpm = car->_enginerpm * 10.0;
+  st.speed_x_mps = car->_speed_x;
+  st.speed_y_mps = car->_speed_y;
+  st.speed_z_mps = car->_speed_z;
+  std::copy(std::begin(track), std::end(track), st.track_edges_m.begin());
+  st.track_position = track_pos;
+  std::copy(std::begin(wheels), std::end(wheels), st.wheel_spin_rad_s.begin());
+  st.z_m = car->_pos_Z - RtTrackHeightL(&car->_trkPos);
+  std::copy(std::begin(focus), std::end(focus), st.focus_m.begin());
+  st.has_tick = true;
+  st.tick = r.tick;
+  st.has_pose = true;
+  st.pose_x_m = car->_pos_X;
+  st.pose_y_m = car->_pos_Y;
+  st.pose_yaw_rad = normPi(car->_yaw);
+  // The codec's group table gives names, order and units (km/h on the wire); numbers as
+  // the stock server writes them (%.6g), the pose with 9 digits.
+  std::string& out = r.out;
+  out.clear();
+  rcbc::torcs::forEachScrGroup(st, [&](const rcbc::torcs::ScrStateGroup& g, const double* values, int count) {
+    if (g.kind == rcbc::torcs::ScrGroupKind::Integer || g.kind == rcbc::torcs::ScrGroupKind::Tick)
+      appendInteger(out, g.name.data(), static_cast<long long>(values[0]));
+    else
+      appendNumbers(out, g.name.data(), values, count, g.kind == rcbc::torcs::ScrGroupKind::Pose ? 9 : 6);
+  });
   if (out.size() > kMaxDatagram - 1) {
     // Cannot happen with %.6g numbers (about 700 bytes); never send a datagram a stock
     // client could not hold.

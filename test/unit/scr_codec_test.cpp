@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -196,6 +197,52 @@ TEST(ScrCodec, StateFormatRoundTrip) {
   EXPECT_EQ(again.unknown_groups, s.unknown_groups);
   // The wire carries km/h.
   EXPECT_NE(formatState(s).find("(speedX 108)"), std::string::npos) << formatState(s);
+}
+
+TEST(ScrCodec, OneGroupTableNamesCountsOrdersAndConvertsEveryGroup) {
+  // Every mandatory group, removed, makes the parse fail naming it; every group of the table
+  // is written by formatState, in table order, with its value count.
+  const ScrState s = parseStateOrThrow(stockState() + "(tick 9)(pose 1 2 3)");
+  const std::string text = formatState(s);
+  std::size_t at = 0;
+  int mandatory = 0;
+  for (int k = 0; k < kScrStateGroupCount; ++k) {
+    const ScrStateGroup& g = kScrStateGroups[k];
+    const std::size_t found = text.find("(" + std::string(g.name) + " ", at);
+    ASSERT_NE(found, std::string::npos) << g.name << " missing or out of table order in " << text;
+    at = found;
+    const std::size_t end = text.find(')', found);
+    const std::string body = text.substr(found, end - found);
+    EXPECT_EQ(static_cast<int>(std::count(body.begin(), body.end(), ' ')), g.count) << body;
+    if (g.mandatory) {
+      ++mandatory;
+      ScrState t;
+      const ScrParseStatus st = parseState(withGroupReplaced(stockState(), std::string(g.name), ""), t);
+      EXPECT_FALSE(st.ok) << g.name;
+      EXPECT_NE(st.message.find("'" + std::string(g.name) + "' is missing"), std::string::npos) << st.message;
+    }
+  }
+  EXPECT_EQ(mandatory, 19) << "the SCR manual's 19 groups";
+  // The visitor hands out wire units: km/h for the speeds, SI otherwise.
+  int visited = 0;
+  forEachScrGroup(s, [&](const ScrStateGroup& g, const double* v, int) {
+    ++visited;
+    if (g.name == "speedX") {
+      EXPECT_DOUBLE_EQ(v[0], 108.0);
+    }
+    if (g.name == "gear") {
+      EXPECT_EQ(v[0], 3.0);
+    }
+    if (g.name == "tick") {
+      EXPECT_EQ(v[0], 9.0);
+    }
+  });
+  EXPECT_EQ(visited, kScrStateGroupCount);
+  ScrState no_extras = s;
+  no_extras.has_tick = no_extras.has_pose = false;
+  visited = 0;
+  forEachScrGroup(no_extras, [&](const ScrStateGroup&, const double*, int) { ++visited; });
+  EXPECT_EQ(visited, kScrStateGroupCount - 2) << "tick and pose only when the state has them";
 }
 
 TEST(ScrCodec, ActionFormatAndParseRoundTrip) {

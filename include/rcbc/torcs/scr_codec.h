@@ -65,6 +65,36 @@ struct ScrState {
   std::vector<std::pair<std::string, std::vector<std::string>>> unknown_groups;
 };
 
+// The one list of SCR state groups, in the order the stock server sends them, then our two
+// extras. parseState and formatState go by it, and so does the TORCS module's state, so a
+// group is named, counted and converted in this one place.
+enum class ScrGroupKind {
+  Reals,    // `count` real numbers (the state's std::array or double member)
+  Integer,  // one integer (gear, racePos)
+  Tick,     // (tick N): present when has_tick
+  Pose,     // (pose X Y YAW): present when has_pose
+};
+struct ScrStateGroup {
+  std::string_view name;
+  ScrGroupKind kind;
+  int count;           // values in the group
+  bool mandatory;      // every SCR server sends it (a state without it does not parse)
+  double wire_per_si;  // value on the wire = SI value * wire_per_si (km/h per m/s for speeds)
+  double si_per_wire;  // its inverse, as the parser applies it
+  // Reals: the first of `count` values in a state (the same member for const access).
+  double* (*reals)(ScrState&);
+  // Integer: the value in a state.
+  int* (*integer)(ScrState&);
+};
+extern const ScrStateGroup kScrStateGroups[];
+extern const int kScrStateGroupCount;
+
+// Calls visit(group, values, count) for every group of `state` that a server sends, in wire
+// order and wire units (speeds in km/h; integers as whole doubles; tick and pose only when
+// has_tick / has_pose). `values` is valid during the call only.
+template <typename Visit>
+void forEachScrGroup(const ScrState& state, Visit&& visit);
+
 // Result of a parse: ok, or what went wrong and where (byte offset into the input).
 struct ScrParseStatus {
   bool ok = true;
@@ -158,5 +188,36 @@ enum class ScrMessageKind { Identified, Restart, Shutdown, State, Unknown };
 // State for anything starting with '(' (to be parsed), Unknown otherwise.
 ScrMessageKind classifyMessage(std::string_view text);
 const char* toString(ScrMessageKind kind);
+
+template <typename Visit>
+void forEachScrGroup(const ScrState& state, Visit&& visit) {
+  double wire[kScrOpponentSensors];  // the largest group
+  // The accessors take a mutable state (parseState writes through them); nothing is written here.
+  ScrState& s = const_cast<ScrState&>(state);
+  for (int k = 0; k < kScrStateGroupCount; ++k) {
+    const ScrStateGroup& g = kScrStateGroups[k];
+    switch (g.kind) {
+      case ScrGroupKind::Reals: {
+        const double* v = g.reals(s);
+        for (int i = 0; i < g.count; ++i) wire[i] = g.wire_per_si == 1.0 ? v[i] : v[i] * g.wire_per_si;
+        break;
+      }
+      case ScrGroupKind::Integer:
+        wire[0] = *g.integer(s);
+        break;
+      case ScrGroupKind::Tick:
+        if (!state.has_tick) continue;
+        wire[0] = static_cast<double>(state.tick);
+        break;
+      case ScrGroupKind::Pose:
+        if (!state.has_pose) continue;
+        wire[0] = state.pose_x_m;
+        wire[1] = state.pose_y_m;
+        wire[2] = state.pose_yaw_rad;
+        break;
+    }
+    visit(g, static_cast<const double*>(wire), g.count);
+  }
+}
 
 }  // namespace rcbc::torcs

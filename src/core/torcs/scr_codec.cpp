@@ -7,6 +7,46 @@
 #include <limits>
 
 namespace rcbc::torcs {
+
+namespace {
+using K = ScrGroupKind;
+template <std::size_t N>
+double* first(std::array<double, N>& a) {
+  return a.data();
+}
+}  // namespace
+
+// Wire order: the stock SCR server's (focus last), then (tick) and (pose).
+const ScrStateGroup kScrStateGroups[] = {
+    {"angle", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.angle_rad; }, nullptr},
+    {"curLapTime", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.current_lap_time_s; }, nullptr},
+    {"damage", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.damage; }, nullptr},
+    {"distFromStart", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.distance_from_start_m; },
+     nullptr},
+    {"distRaced", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.distance_raced_m; }, nullptr},
+    {"fuel", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.fuel_l; }, nullptr},
+    {"gear", K::Integer, 1, true, 1.0, 1.0, nullptr, [](ScrState& s) { return &s.gear; }},
+    {"lastLapTime", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.last_lap_time_s; }, nullptr},
+    {"opponents", K::Reals, kScrOpponentSensors, true, 1.0, 1.0,
+     [](ScrState& s) { return first(s.opponents_m); }, nullptr},
+    {"racePos", K::Integer, 1, true, 1.0, 1.0, nullptr, [](ScrState& s) { return &s.race_position; }},
+    {"rpm", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.engine_rpm; }, nullptr},
+    {"speedX", K::Reals, 1, true, 3.6, kKmhToMps, [](ScrState& s) { return &s.speed_x_mps; }, nullptr},
+    {"speedY", K::Reals, 1, true, 3.6, kKmhToMps, [](ScrState& s) { return &s.speed_y_mps; }, nullptr},
+    {"speedZ", K::Reals, 1, true, 3.6, kKmhToMps, [](ScrState& s) { return &s.speed_z_mps; }, nullptr},
+    {"track", K::Reals, kScrTrackSensors, true, 1.0, 1.0, [](ScrState& s) { return first(s.track_edges_m); },
+     nullptr},
+    {"trackPos", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.track_position; }, nullptr},
+    {"wheelSpinVel", K::Reals, kScrWheels, true, 1.0, 1.0,
+     [](ScrState& s) { return first(s.wheel_spin_rad_s); }, nullptr},
+    {"z", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.z_m; }, nullptr},
+    {"focus", K::Reals, kScrFocusSensors, true, 1.0, 1.0, [](ScrState& s) { return first(s.focus_m); },
+     nullptr},
+    {"tick", K::Tick, 1, false, 1.0, 1.0, nullptr, nullptr},
+    {"pose", K::Pose, 3, false, 1.0, 1.0, nullptr, nullptr},
+};
+const int kScrStateGroupCount = static_cast<int>(sizeof kScrStateGroups / sizeof kScrStateGroups[0]);
+
 namespace {
 
 bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
@@ -151,40 +191,9 @@ ScrParseStatus readIntegral(std::string_view name, std::size_t name_offset, Toke
   return {};
 }
 
-enum Group : int {
-  kAngle,
-  kCurLapTime,
-  kDamage,
-  kDistFromStart,
-  kDistRaced,
-  kFocus,
-  kFuel,
-  kGear,
-  kLastLapTime,
-  kOpponents,
-  kRacePos,
-  kRpm,
-  kSpeedX,
-  kSpeedY,
-  kSpeedZ,
-  kTrack,
-  kTrackPos,
-  kWheelSpinVel,
-  kZ,
-  kNumMandatory,  // groups above are mandatory; below are our optional extras
-  kTick = kNumMandatory,
-  kPose,
-  kNumGroups
-};
-
-constexpr std::string_view kGroupNames[kNumGroups] = {
-    "angle",  "curLapTime",  "damage",    "distFromStart", "distRaced", "focus",  "fuel",
-    "gear",   "lastLapTime", "opponents", "racePos",       "rpm",       "speedX", "speedY",
-    "speedZ", "track",       "trackPos",  "wheelSpinVel",  "z",         "tick",   "pose"};
-
 int findGroup(std::string_view name) {
-  for (int g = 0; g < kNumGroups; ++g)
-    if (kGroupNames[g] == name) return g;
+  for (int g = 0; g < kScrStateGroupCount; ++g)
+    if (kScrStateGroups[g].name == name) return g;
   return -1;
 }
 
@@ -237,84 +246,35 @@ ScrParseStatus parseState(std::string_view text, ScrState& s) {
   s.has_tick = false;
   s.has_pose = false;
   s.unknown_groups.clear();
-  bool seen[kNumGroups] = {};
+  bool seen[32] = {};
+  static_assert(sizeof seen >= sizeof kScrStateGroups / sizeof kScrStateGroups[0]);
   double buf[kScrOpponentSensors];
 
   ScrParseStatus st = scanGroups(text, [&](std::string_view name, std::size_t off, Tokens& tokens) {
-    const int g = findGroup(name);
-    if (g < 0) {
+    const int k = findGroup(name);
+    if (k < 0) {
       auto& group = s.unknown_groups.emplace_back(std::string(name), std::vector<std::string>{});
       std::string_view tok;
       std::size_t tok_off = 0;
       while (tokens.next(tok, tok_off)) group.second.emplace_back(tok);
       return ScrParseStatus{};
     }
-    if (seen[g]) return failure("duplicate group '" + std::string(name) + "'", off);
-    seen[g] = true;
+    if (seen[k]) return failure("duplicate group '" + std::string(name) + "'", off);
+    seen[k] = true;
+    const ScrStateGroup& g = kScrStateGroups[k];
     ScrParseStatus r;
-    auto one = [&](double& dst, double scale = 1.0) {
-      r = readNumbers(name, off, tokens, buf, 1);
-      if (r) dst = buf[0] * scale;
-    };
-    switch (g) {
-      case kAngle:
-        one(s.angle_rad);
+    switch (g.kind) {
+      case ScrGroupKind::Reals: {
+        double* dst = g.reals(s);
+        r = readNumbers(name, off, tokens, dst, g.count);
+        if (r && g.si_per_wire != 1.0)
+          for (int i = 0; i < g.count; ++i) dst[i] *= g.si_per_wire;
         break;
-      case kCurLapTime:
-        one(s.current_lap_time_s);
+      }
+      case ScrGroupKind::Integer:
+        r = readIntegral(name, off, tokens, *g.integer(s));
         break;
-      case kDamage:
-        one(s.damage);
-        break;
-      case kDistFromStart:
-        one(s.distance_from_start_m);
-        break;
-      case kDistRaced:
-        one(s.distance_raced_m);
-        break;
-      case kFocus:
-        r = readNumbers(name, off, tokens, s.focus_m.data(), kScrFocusSensors);
-        break;
-      case kFuel:
-        one(s.fuel_l);
-        break;
-      case kGear:
-        r = readIntegral(name, off, tokens, s.gear);
-        break;
-      case kLastLapTime:
-        one(s.last_lap_time_s);
-        break;
-      case kOpponents:
-        r = readNumbers(name, off, tokens, s.opponents_m.data(), kScrOpponentSensors);
-        break;
-      case kRacePos:
-        r = readIntegral(name, off, tokens, s.race_position);
-        break;
-      case kRpm:
-        one(s.engine_rpm);
-        break;
-      case kSpeedX:
-        one(s.speed_x_mps, kKmhToMps);
-        break;
-      case kSpeedY:
-        one(s.speed_y_mps, kKmhToMps);
-        break;
-      case kSpeedZ:
-        one(s.speed_z_mps, kKmhToMps);
-        break;
-      case kTrack:
-        r = readNumbers(name, off, tokens, s.track_edges_m.data(), kScrTrackSensors);
-        break;
-      case kTrackPos:
-        one(s.track_position);
-        break;
-      case kWheelSpinVel:
-        r = readNumbers(name, off, tokens, s.wheel_spin_rad_s.data(), kScrWheels);
-        break;
-      case kZ:
-        one(s.z_m);
-        break;
-      case kTick: {
+      case ScrGroupKind::Tick: {
         std::string_view tok;
         std::size_t tok_off = off;
         if (!tokens.next(tok, tok_off)) return failure("group 'tick' has 0 values, expected 1", off);
@@ -324,7 +284,7 @@ ScrParseStatus parseState(std::string_view text, ScrState& s) {
         s.has_tick = true;
         break;
       }
-      case kPose:
+      case ScrGroupKind::Pose:
         r = readNumbers(name, off, tokens, buf, 3);
         if (r) {
           s.pose_x_m = buf[0];
@@ -333,15 +293,14 @@ ScrParseStatus parseState(std::string_view text, ScrState& s) {
           s.has_pose = true;
         }
         break;
-      default:
-        break;
     }
     return r;
   });
   if (!st) return st;
-  for (int g = 0; g < kNumMandatory; ++g)
-    if (!seen[g])
-      return failure("mandatory group '" + std::string(kGroupNames[g]) + "' is missing", text.size());
+  for (int k = 0; k < kScrStateGroupCount; ++k)
+    if (kScrStateGroups[k].mandatory && !seen[k])
+      return failure("mandatory group '" + std::string(kScrStateGroups[k].name) + "' is missing",
+                     text.size());
   return {};
 }
 
@@ -354,38 +313,20 @@ ScrState parseStateOrThrow(std::string_view text) {
 
 void formatState(const ScrState& s, std::string& out) {
   out.clear();
-  constexpr double kMpsToKmh = 3.6;
-  appendGroup(out, "angle", s.angle_rad);
-  appendGroup(out, "curLapTime", s.current_lap_time_s);
-  appendGroup(out, "damage", s.damage);
-  appendGroup(out, "distFromStart", s.distance_from_start_m);
-  appendGroup(out, "distRaced", s.distance_raced_m);
-  appendGroup(out, "focus", s.focus_m.data(), kScrFocusSensors);
-  appendGroup(out, "fuel", s.fuel_l);
-  appendIntGroup(out, "gear", s.gear);
-  appendGroup(out, "lastLapTime", s.last_lap_time_s);
-  appendGroup(out, "opponents", s.opponents_m.data(), kScrOpponentSensors);
-  appendIntGroup(out, "racePos", s.race_position);
-  appendGroup(out, "rpm", s.engine_rpm);
-  appendGroup(out, "speedX", s.speed_x_mps, kMpsToKmh);
-  appendGroup(out, "speedY", s.speed_y_mps, kMpsToKmh);
-  appendGroup(out, "speedZ", s.speed_z_mps, kMpsToKmh);
-  appendGroup(out, "track", s.track_edges_m.data(), kScrTrackSensors);
-  appendGroup(out, "trackPos", s.track_position);
-  appendGroup(out, "wheelSpinVel", s.wheel_spin_rad_s.data(), kScrWheels);
-  appendGroup(out, "z", s.z_m);
-  if (s.has_tick) {
-    out += "(tick ";
-    char buf[32];
-    auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), s.tick);
-    (void)ec;
-    out.append(buf, ptr);
-    out += ')';
-  }
-  if (s.has_pose) {
-    const double pose[3] = {s.pose_x_m, s.pose_y_m, s.pose_yaw_rad};
-    appendGroup(out, "pose", pose, 3);
-  }
+  forEachScrGroup(s, [&](const ScrStateGroup& g, const double* values, int count) {
+    if (g.kind == ScrGroupKind::Integer) {
+      appendIntGroup(out, g.name.data(), static_cast<long long>(values[0]));
+    } else if (g.kind == ScrGroupKind::Tick) {
+      out += "(tick ";
+      char buf[32];
+      auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), s.tick);  // exact beyond 2^53 too
+      (void)ec;
+      out.append(buf, ptr);
+      out += ')';
+    } else {
+      appendGroup(out, g.name.data(), values, count);
+    }
+  });
   for (const auto& [name, values] : s.unknown_groups) {
     out += '(';
     out += name;
