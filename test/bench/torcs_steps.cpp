@@ -1,14 +1,21 @@
 // Control steps per second against real TORCS 1.3.7 (console mode, synchronous: TORCS waits
 // for every action) through ScrClient, and through TorcsEnv (observation, reward, gears on
 // top). One step = one SCR state received + one action sent = 20 ms of simulated time.
-// Target: >= 10,000 steps/s per TORCS instance (200x real time).
+// Each instance's torcs-bin and its client thread run on one CPU (--no-pin: anywhere): the
+// step is a ping-pong of two processes, and on this 2-vCPU VM a wake-up across CPUs (an idle
+// vCPU woken by an IPI) costs about 4x the CPU time per step of a hand-over on one CPU. Left to
+// the kernel, a run keeps whichever placement it started with, hence the two clusters of
+// steps/s between runs (measured: forced apart 3,450-4,040 steps/s, 60 + 72 us CPU per step;
+// on one CPU 12,700-16,100, 15 + 28 us, on the same busy machine).
+// Target: >= 20,000 synchronous steps/s per TORCS instance (400x real time) on an idle machine.
 //
-//   torcs_steps [steps per instance = 30000] [instances = 1] [--runs N] [--no-env]
+//   torcs_steps [steps per instance = 30000] [instances = 1] [--runs N] [--no-env] [--no-pin]
 //
 // Prints wall-clock steps/s, and CPU time per step of this process and of torcs-bin (from
 // /proc), since the machine is shared and wall-clock figures move with its load.
 #include <CLI/CLI.hpp>
 
+#include <sched.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -201,13 +208,15 @@ void print(const char* what, int instances, const std::vector<Result>& results) 
 template <typename Run>
 std::vector<Result> parallel(int instances, long steps, int port0, bool pin, Run run) {
   const int cpus = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // Instance 0 on the CPU the kernel runs us on now (the one it found free), the others next.
+  const int first_cpu = std::max(::sched_getcpu(), 0);
   std::vector<Result> results(instances);
   std::vector<std::thread> threads;
   std::atomic<bool> failed{false};
   for (int k = 0; k < instances; ++k)
     threads.emplace_back([&, k] {
       try {
-        results[k] = run(port0 + 10 * k, steps, pin ? k % cpus : -1);
+        results[k] = run(port0 + 10 * k, steps, pin ? (first_cpu + k) % cpus : -1);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "instance %d: %s\n", k, e.what());
         failed = true;
@@ -223,7 +232,7 @@ std::vector<Result> parallel(int instances, long steps, int port0, bool pin, Run
 int main(int argc, char** argv) {
   long steps = 30000;
   int instances = 1, runs = 1;
-  bool env = true, pin = false;
+  bool env = true, pin = true;
   CLI::App app{
       "Synchronous SCR steps per second against real TORCS 1.3.7 (console mode), through ScrClient "
       "and through TorcsEnv; every run is printed",
@@ -238,9 +247,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   app.add_flag("!--no-env", env, "measure only the bare ScrClient loop");
-  app.add_flag("--pin", pin,
-               "run instance k's torcs-bin and its client thread on CPU k mod the CPU count (one CPU hands "
-               "each tick to the other process without waking an idle CPU)");
+  app.add_flag(
+      "!--no-pin", pin,
+      "let the kernel place torcs-bin and its client (default: instance k and its client thread on one "
+      "CPU, instance 0 on the CPU the benchmark started on, the next ones on the following CPUs)");
   CLI11_PARSE(app, argc, argv);
   const int port0 = 21000 + static_cast<int>(::getpid() % 1000) * 10;
   std::printf("TORCS 1.3.7 console mode, synchronous, g-track-1, car1-trb1, %u CPU cores%s\n",
