@@ -31,7 +31,7 @@ find_package(mujoco REQUIRED)
 find_package(Threads REQUIRED)
 
 set(RCBC_ROS_COMPONENTS roscpp rosbag std_msgs geometry_msgs nav_msgs diagnostic_msgs
-    diagnostic_updater tf2 tf2_ros rosgraph_msgs std_srvs)
+    diagnostic_updater tf2 tf2_ros rosgraph_msgs std_srvs nodelet pluginlib)
 
 if(NOT RCBC_CORE_ONLY)
   find_package(catkin REQUIRED COMPONENTS ${RCBC_ROS_COMPONENTS} message_generation)
@@ -94,8 +94,17 @@ if(NOT RCBC_CORE_ONLY)
     install(TARGETS ${name} RUNTIME DESTINATION ${RCBC_BIN_DESTINATION})
   endforeach()
 
-  install(TARGETS rcbc_core rcbc_ros
+  # The driving nodes as nodelets (nodelet_plugins.xml): one library for the manager to load.
+  add_library(rcbc_nodelets ${PROJECT_SOURCE_DIR}/src/nodelets/driving_nodelets.cpp)
+  target_link_libraries(rcbc_nodelets rcbc_ros yaml-cpp)
+  add_dependencies(rcbc_nodelets ${PROJECT_NAME}_generate_messages_cpp)
+  rcbc_warnings(rcbc_nodelets)
+  # class_loader's headers (PLUGINLIB_EXPORT_CLASS) trip -Wnon-virtual-dtor; not our code.
+  target_compile_options(rcbc_nodelets PRIVATE -Wno-non-virtual-dtor)
+
+  install(TARGETS rcbc_core rcbc_ros rcbc_nodelets
     ARCHIVE DESTINATION ${RCBC_LIB_DESTINATION} LIBRARY DESTINATION ${RCBC_LIB_DESTINATION})
+  install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
   install(DIRECTORY include/rcbc/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
   install(DIRECTORY launch config bags DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 endif()

@@ -31,7 +31,12 @@
   <depend>mujoco</depend>
   <depend>yaml-cpp</depend>
   <build_depend>libcli11-dev</build_depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

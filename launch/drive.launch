@@ -1,5 +1,5 @@
 <!-- Drive in TORCS with a trained checkpoint: the bridge (torcs.launch) and policy_node.
-       roslaunch rcbc drive.launch policy:=$HOME/rcbc_runs/rcbc_torcs.ckpt
+       roslaunch rcbc drive.launch policy:=$HOME/rcbc_runs/rcbc_torcs.ckpt [nodelet:=true]
        rosservice call /policy/set_alpha 0.6     (alpha-conditioned checkpoint or a policy_library)
        rostopic echo /policy/status
      A checkpoint announced on /trainer/checkpoint (a trainer_node running alongside) is
@@ -16,24 +16,54 @@
   <arg name="exit_at_race_end" default="true" doc="true: end the launch when the race ends"/>
   <arg name="respawn" default="true" doc="restart policy_node (and the bridge, unless exit_at_race_end) when it dies while roscore lives; after roscore itself went away (exit status 3) restart the whole launch"/>
 
-  <include file="$(find rcbc)/launch/torcs.launch">
-    <arg name="track" value="$(arg track)"/>
-    <arg name="laps" value="$(arg laps)"/>
-    <arg name="headless" value="$(arg headless)"/>
-    <arg name="port" value="$(arg port)"/>
-    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
-    <arg name="exit_at_race_end" value="$(arg exit_at_race_end)"/>
-    <arg name="wait_for_subscribers" value="1"/>  <!-- the race starts once the policy listens -->
-    <arg name="respawn" value="$(arg respawn)"/>
-  </include>
+  <arg name="nodelet" default="false" doc="true: the bridge and the policy as nodelets in one manager (driving_manager): a state reaches the policy without a socket"/>
+  <arg name="wait_for_subscribers" default="1" doc="hold the race start until vehicle/state has this many subscribers (the policy; more when something else records)"/>
 
-  <!-- Respawned, not required: while it is gone the bridge's watchdog brakes the car, and a
-       restarted policy_node picks up driving (a bad checkpoint makes it exit again, once a second). -->
-  <node pkg="rcbc" type="policy_node" name="policy" output="screen" respawn="$(arg respawn)" respawn_delay="1">
-    <rosparam command="load" file="$(find rcbc)/config/policy.yaml"/>
-    <param name="package_dir" value="$(find rcbc)"/>
-    <param name="policy" value="$(arg policy)"/>
-    <param name="alpha" type="double" value="$(arg alpha)"/>
-    <param name="deterministic" value="$(arg deterministic)"/>
-  </node>
+  <group unless="$(arg nodelet)">
+    <include file="$(find rcbc)/launch/torcs.launch">
+      <arg name="track" value="$(arg track)"/>
+      <arg name="laps" value="$(arg laps)"/>
+      <arg name="headless" value="$(arg headless)"/>
+      <arg name="port" value="$(arg port)"/>
+      <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+      <arg name="exit_at_race_end" value="$(arg exit_at_race_end)"/>
+      <arg name="wait_for_subscribers" value="$(arg wait_for_subscribers)"/>  <!-- the race starts once the policy listens -->
+      <arg name="respawn" value="$(arg respawn)"/>
+    </include>
+
+    <!-- Respawned, not required: while it is gone the bridge's watchdog brakes the car, and a
+         restarted policy_node picks up driving (a bad checkpoint makes it exit again, once a second). -->
+    <node pkg="rcbc" type="policy_node" name="policy" output="screen" respawn="$(arg respawn)" respawn_delay="1">
+      <rosparam command="load" file="$(find rcbc)/config/policy.yaml"/>
+      <param name="package_dir" value="$(find rcbc)"/>
+      <param name="policy" value="$(arg policy)"/>
+      <param name="alpha" type="double" value="$(arg alpha)"/>
+      <param name="deterministic" value="$(arg deterministic)"/>
+    </node>
+  </group>
+
+  <!-- The same nodes as nodelets (src/nodelets/driving_nodelets.cpp), same names, parameters and
+       topics. The manager is required: if it dies, the launch ends (respawn is for the nodes). -->
+  <group if="$(arg nodelet)">
+    <param name="/use_sim_time" value="true"/>
+    <node pkg="nodelet" type="nodelet" name="driving_manager" args="manager" output="screen" required="true"/>
+    <node pkg="nodelet" type="nodelet" name="torcs_bridge" args="load rcbc/TorcsBridgeNodelet driving_manager"
+          output="screen">
+      <rosparam command="load" file="$(find rcbc)/config/torcs_bridge.yaml"/>
+      <param name="track" value="$(arg track)"/>
+      <param name="laps" value="$(arg laps)"/>
+      <param name="headless" value="$(arg headless)"/>
+      <param name="port" value="$(arg port)"/>
+      <param name="real_time_factor" value="$(arg real_time_factor)"/>
+      <param name="exit_at_race_end" value="$(arg exit_at_race_end)"/>
+      <param name="wait_for_subscribers" value="$(arg wait_for_subscribers)"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="policy" args="load rcbc/PolicyNodelet driving_manager" output="screen">
+      <rosparam command="load" file="$(find rcbc)/config/policy.yaml"/>
+      <param name="package_dir" value="$(find rcbc)"/>
+      <param name="policy" value="$(arg policy)"/>
+      <param name="alpha" type="double" value="$(arg alpha)"/>
+      <param name="deterministic" value="$(arg deterministic)"/>
+    </node>
+  </group>
 </launch>

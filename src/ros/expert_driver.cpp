@@ -1,5 +1,7 @@
 #include "rcbc/ros/expert_driver.h"
 
+#include <boost/make_shared.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -105,7 +107,8 @@ ExpertDriver::ExpertDriver(ros::NodeHandle nh, ros::NodeHandle private_nh)
 }
 
 void ExpertDriver::stateCallback(const rcbc::VehicleState::ConstPtr& msg) {
-  command_pub_.publish(law_.compute(*msg));
+  // A shared pointer: a bridge in this process (nodelets) gets it without serialization.
+  command_pub_.publish(boost::make_shared<rcbc::VehicleCommand>(law_.compute(*msg)));
 }
 
 }  // namespace rcbc_ros

@@ -1,5 +1,7 @@
 #include "rcbc/ros/policy_node.h"
 
+#include <boost/make_shared.hpp>
+
 #include <rcbc/PolicyStatus.h>
 
 #include <algorithm>
@@ -165,7 +167,9 @@ void PolicyNode::activate(std::shared_ptr<LoadedPolicy> policy) {
 }
 
 void PolicyNode::stateCallback(const rcbc::VehicleState::ConstPtr& msg) {
-  rcbc::VehicleCommand cmd;
+  // Published as a shared pointer: a bridge in this process (nodelets) gets it as it is.
+  const rcbc::VehicleCommandPtr out = boost::make_shared<rcbc::VehicleCommand>();
+  rcbc::VehicleCommand& cmd = *out;
   cmd.header = msg->header;
   rcbc::torcs::ScrState scr;
   bool ok = finiteState(*msg);
@@ -210,7 +214,7 @@ void PolicyNode::stateCallback(const rcbc::VehicleState::ConstPtr& msg) {
     cmd.gear = 0;  // the bridge's gearbox shifts: the one TorcsEnv trained with
   }
   cmd.clutch = 0.0;
-  command_pub_.publish(cmd);
+  command_pub_.publish(out);
   ++commands_;
 }
 

@@ -18,6 +18,7 @@
 
 #include <geometry_msgs/TransformStamped.h>
 #include <rosgraph_msgs/Clock.h>
+#include <boost/make_shared.hpp>
 
 #include "rcbc/ros/master_watch.h"
 #include "rcbc/ros/private_parameters.h"
@@ -206,7 +207,7 @@ bool TorcsBridge::restartCallback(std_srvs::Trigger::Request&, std_srvs::Trigger
 
 bool TorcsBridge::establishLink(bool relaunch) {
   int failed_handshakes = 0;
-  while (ros::ok() && !master_watch_->lost()) {
+  while (ros::ok() && !stop_ && !master_watch_->lost()) {
     try {
       if (launcher_ && (relaunch || !launcher_->isRunning())) {
         link_state_ = "relaunching TORCS";
@@ -254,10 +255,12 @@ ros::Time TorcsBridge::publishState(const ScrState& state) {
   last_sim_s_ = sim_s;
   const ros::Time stamp(sim_s);
 
-  rcbc::VehicleState msg;
-  toMsg(state, msg, tick);
-  msg.header.stamp = stamp;
-  msg.header.frame_id = params_.base_frame;
+  // Published as a shared pointer: subscribers in this process (nodelets) get it as it is,
+  // without serialization.
+  const rcbc::VehicleStatePtr msg = boost::make_shared<rcbc::VehicleState>();
+  toMsg(state, *msg, tick);
+  msg->header.stamp = stamp;
+  msg->header.frame_id = params_.base_frame;
   {
     // Armed before publishing: the answer may arrive before publish() returns.
     std::lock_guard<std::mutex> lock(mutex_);
@@ -414,7 +417,7 @@ void TorcsBridge::run() {
     // The race starts when the client identifies: hold it until the recorder and the driver
     // listen, so a recording holds the race from its first tick.
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params_.subscriber_wait_timeout);
-    while (ros::ok() &&
+    while (ros::ok() && !stop_ &&
            state_pub_.getNumSubscribers() < static_cast<std::uint32_t>(params_.wait_for_subscribers) &&
            ros::WallTime::now() < give_up)
       ros::WallDuration(0.01).sleep();
@@ -437,7 +440,7 @@ void TorcsBridge::run() {
   ros::WallTime brake_since;
   double brake_from_mps = 0.0;
   std::uint64_t brake_from_tick = 0;
-  while (ros::ok()) {
+  while (ros::ok() && !stop_) {
     if (master_watch_->lost()) {
       // roscore is gone and the node will exit: leave the car braked and still, not coasting on
       // the last command (a stock SCR server keeps applying the last action it got).

@@ -1,6 +1,10 @@
 // Latency of the driving loop's ROS leg: vehicle/state published -> vehicle/command received,
-// through a real ROS master on loopback and the real policy_node, one message in flight at a
-// time (as the bridge's synchronous mode runs it); and the policy's inference time per call.
+// one message in flight at a time (as the bridge's synchronous mode runs it), on two paths:
+//   node:    through a real ROS master on loopback and the real policy_node (TCP);
+//   nodelet: rcbc/PolicyNodelet loaded into this process (nodelet::Loader), states and commands
+//            handed over as shared pointers (no socket, no serialization), as
+//            drive.launch nodelet:=true runs the bridge and the policy;
+// and the policy's inference time per call.
 //
 //   rosrun rcbc policy_latency [--messages N] [--policy CKPT] [--no-nodelay]
 //
@@ -25,6 +29,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <nodelet/loader.h>
 #include <rcbc/PolicyStatus.h>
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
@@ -32,6 +37,7 @@
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <boost/make_shared.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -150,6 +156,40 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
+// Publishes warmup + messages states one at a time and waits for each answer (its stamp's
+// nsec carries the index back); round trips of the measured ones go to round_trip_us.
+template <typename AtWarmupEnd>
+void measure(ros::Publisher& pub, ros::CallbackQueue& queue, const std::vector<rcbc::VehicleState>& states,
+             const Options& opt, const bool& answered_ref, const std::uint32_t& answered_nsec,
+             const Clock::time_point& received, std::vector<double>& round_trip_us, int& lost,
+             AtWarmupEnd at_warmup_end) {
+  bool& answered = const_cast<bool&>(answered_ref);
+  for (int i = 0; ros::ok() && i < opt.warmup + opt.messages; ++i) {
+    if (i == opt.warmup) {
+      queue.callAvailable();
+      at_warmup_end();
+    }
+    // A new message each time, published as a shared pointer: an in-process subscriber (the
+    // nodelet) gets it as it is; a remote one gets it serialized, as before.
+    const rcbc::VehicleStatePtr msg =
+        boost::make_shared<rcbc::VehicleState>(states[static_cast<std::size_t>(i) % states.size()]);
+    msg->header.stamp = ros::Time(1000, static_cast<std::uint32_t>(i));  // the answer carries it back
+    answered = false;
+    const auto sent = Clock::now();
+    pub.publish(msg);
+    const auto give_up = sent + std::chrono::seconds(1);
+    while (ros::ok() && !(answered && answered_nsec == static_cast<std::uint32_t>(i)) &&
+           Clock::now() < give_up)
+      queue.callOne(ros::WallDuration(0.1));
+    if (!(answered && answered_nsec == static_cast<std::uint32_t>(i))) {
+      ++lost;
+      continue;
+    }
+    if (i >= opt.warmup)
+      round_trip_us.push_back(std::chrono::duration<double, std::micro>(received - sent).count());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -257,30 +297,10 @@ int main(int argc, char** argv) {
 
     std::vector<double> round_trip_us;
     int lost = 0;
-    rcbc::VehicleState msg;
     const auto run_start = Clock::now();
     std::size_t status_start = 0;
-    for (int i = 0; ros::ok() && i < opt.warmup + opt.messages; ++i) {
-      if (i == opt.warmup) {
-        queue.callAvailable();
-        status_start = statuses.size();
-      }
-      msg = states[static_cast<std::size_t>(i) % states.size()];
-      msg.header.stamp = ros::Time(1000, static_cast<std::uint32_t>(i));  // the answer carries it back
-      answered = false;
-      const auto sent = Clock::now();
-      pub.publish(msg);
-      const auto give_up = sent + std::chrono::seconds(1);
-      while (ros::ok() && !(answered && answered_nsec == static_cast<std::uint32_t>(i)) &&
-             Clock::now() < give_up)
-        queue.callOne(ros::WallDuration(0.1));
-      if (!(answered && answered_nsec == static_cast<std::uint32_t>(i))) {
-        ++lost;
-        continue;
-      }
-      if (i >= opt.warmup)
-        round_trip_us.push_back(std::chrono::duration<double, std::micro>(received - sent).count());
-    }
+    measure(pub, queue, states, opt, answered, answered_nsec, received, round_trip_us, lost,
+            [&] { status_start = statuses.size(); });
     const double run_s = std::chrono::duration<double>(Clock::now() - run_start).count();
     ros::WallDuration(0.6).sleep();  // one more ~status period
     queue.callAvailable();
@@ -333,8 +353,60 @@ int main(int argc, char** argv) {
       if (checksum == 12345.678) std::printf(" ");  // keeps the timed calls from being optimised away
     }
   }
+  bool node_stopped = false;
+  if (!failures) {
+    // The nodelet path: policy_node goes, rcbc/PolicyNodelet comes into this process.
+    stop(node);
+    node_stopped = true;
+    ros::param::set("/policy/policy", opt.policy);
+    ros::param::set("/policy/status_period", 0.5);
+    nodelet::Loader loader(false);  // no ROS API: this process loads it itself
+    const bool loaded_nodelet =
+        loader.load("/policy", "rcbc/PolicyNodelet", nodelet::M_string(), nodelet::V_string());
+    ros::NodeHandle nh;
+    ros::CallbackQueue queue;
+    nh.setCallbackQueue(&queue);
+    ros::Publisher pub = nh.advertise<rcbc::VehicleState>("vehicle/state", 10);
+    std::uint32_t answered_nsec = 0;
+    bool answered = false;
+    Clock::time_point received;
+    ros::Subscriber sub = nh.subscribe<rcbc::VehicleCommand>("vehicle/command", 10,
+                                                             [&](const rcbc::VehicleCommand::ConstPtr& c) {
+                                                               received = Clock::now();
+                                                               answered_nsec = c->header.stamp.nsec;
+                                                               answered = true;
+                                                             });
+    const auto connect_deadline = Clock::now() + std::chrono::seconds(30);
+    while (loaded_nodelet && ros::ok() && (pub.getNumSubscribers() == 0 || sub.getNumPublishers() == 0) &&
+           Clock::now() < connect_deadline)
+      queue.callAvailable(ros::WallDuration(0.01));
+    std::vector<double> round_trip_us;
+    int lost = 0;
+    if (!loaded_nodelet || pub.getNumSubscribers() == 0) {
+      std::fprintf(stderr,
+                   "policy_latency: rcbc/PolicyNodelet did not load or connect (is the workspace's "
+                   "devel/setup.bash sourced, so pluginlib finds nodelet_plugins.xml?)\n");
+      failures = 1;
+    } else {
+      const auto run_start = Clock::now();
+      measure(pub, queue, states, opt, answered, answered_nsec, received, round_trip_us, lost, [] {});
+      const double run_s = std::chrono::duration<double>(Clock::now() - run_start).count();
+      const double p99 = percentile(round_trip_us, 99);
+      std::printf(
+          "vehicle/state -> rcbc/PolicyNodelet (this process, shared pointers) -> vehicle/command: %zu round "
+          "trips in %.2f s (%.0f/s), %d lost\n",
+          round_trip_us.size(), run_s,
+          static_cast<double>(round_trip_us.size() + static_cast<std::size_t>(opt.warmup)) / run_s, lost);
+      std::printf(
+          "  round trip us: p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  mean %.1f   (target p99 <= "
+          "100: %s)\n",
+          percentile(round_trip_us, 50), percentile(round_trip_us, 90), p99, percentile(round_trip_us, 99.9),
+          percentile(round_trip_us, 100), mean(round_trip_us), p99 <= 100 ? "met" : "MISSED");
+    }
+    loader.clear();
+  }
   ros::shutdown();
-  stop(node);
+  if (!node_stopped) stop(node);
   stop(master);
   std::error_code ec;
   if (!failures) fs::remove_all(log_dir, ec);

@@ -105,6 +105,9 @@ class TorcsBridge {
   const TorcsBridgeParameters& parameters() const { return params_; }
   // True when run() returned because roscore went away.
   bool masterLost() const;
+  // Makes run() return soon (from any thread; the nodelet's unload). TORCS is stopped by the
+  // destructor.
+  void requestStop() { stop_ = true; }
 
  private:
   struct Counters {
@@ -155,6 +158,7 @@ class TorcsBridge {
   rcbc::torcs::TorcsLauncher* launcher_ = nullptr;
   rcbc::torcs::ScrClient* client_ = nullptr;
   std::unique_ptr<MasterWatch> master_watch_;
+  std::atomic<bool> stop_{false};
 
   // Simulated time: tick x 20 ms plus an offset that keeps /clock monotonic across restarts
   // (ticks start from 0 again in a new race).
