@@ -33,7 +33,12 @@
   <depend>fmt</depend>
   <depend>zlib</depend>
   <build_depend>cli11</build_depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -18,6 +18,7 @@
 
 #include <geometry_msgs/TransformStamped.h>
 #include <rosgraph_msgs/Clock.h>
+#include <boost/make_shared.hpp>
 
 #include "rcbc/ros/master_watch.h"
 #include "rcbc/ros/private_parameters.h"
@@ -29,30 +30,16 @@ namespace rcbc_ros {
 using rcbc::torcs::ScrAction;
 using rcbc::torcs::ScrClient;
 using rcbc::torcs::ScrState;
+using rcbc::torcs::TorcsSession;
 
 namespace {
 
-constexpr double kTickSeconds = 0.02;                 // one SCR game tick of simulated time
-constexpr std::uint64_t kMinTicksBetweenShifts = 10;  // the gearbox needs time to engage
+constexpr double kTickSeconds = 0.02;  // one SCR game tick of simulated time
 // A TORCS launched here is checked for having died this often while no state comes (s, wall).
 constexpr double kDeathCheckPeriod = 0.1;
 // roscore lost: brake until the car is this slow (m/s), for at most this long (s, wall).
 constexpr double kStandstill_mps = 0.1;
 constexpr double kMasterLossBrakeLimit = 10.0;
-// A vehicle/command publisher counts as present for command_timeout of simulated time or this
-// long of wall time, whichever is longer: at hundreds of times real time a driver's answers
-// arrive in bursts further apart than command_timeout of simulated time.
-constexpr double kPublisherMemoryWall = 0.5;
-
-std::string describeExit(const rcbc::torcs::TorcsExit& e) {
-  if (e.signaled) {
-    const char* name = ::sigabbrev_np(e.signal);
-    return "was killed by signal " + std::to_string(e.signal) +
-           (name ? std::string(" (SIG") + name + ")" : "");
-  }
-  if (e.exited) return "exited with status " + std::to_string(e.code);
-  return "ended";
-}
 
 constexpr const char* kWhere = "config/torcs_bridge.yaml or the launch file";
 
@@ -115,7 +102,8 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
     : nh_(nh),
       private_nh_(private_nh),
       params_(readTorcsBridgeParameters(private_nh)),
-      updater_(nh, private_nh) {
+      updater_(nh, private_nh),
+      arbiter_(rcbc::torcs::CommandArbiterConfig{params_.command_timeout, 0.5, params_.timeout_brake}) {
   state_pub_ = nh_.advertise<rcbc::VehicleState>("vehicle/state", 100);
   applied_pub_ = nh_.advertise<rcbc::VehicleCommand>("vehicle/applied_command", 100);
   if (params_.publish_clock) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 100);
@@ -138,7 +126,9 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
   cc.handshake_timeout_s = params_.handshake_timeout;
   cc.init_retry_interval_s = 0.1;  // a relaunched TORCS listens within tens of ms: reconnect fast
   cc.receive_timeout_s = params_.receive_timeout;
-  client_ = std::make_unique<ScrClient>(cc);
+  rcbc::torcs::TorcsSessionConfig session;
+  session.client = cc;
+  session.death_check_s = kDeathCheckPeriod;
   if (params_.launch_torcs) {
     rcbc::torcs::TorcsLaunchOptions lo;
     lo.track_name = params_.track;
@@ -147,9 +137,18 @@ TorcsBridge::TorcsBridge(ros::NodeHandle nh, ros::NodeHandle private_nh)
     lo.graphics = !params_.headless;
     lo.base_port = params_.port;  // one car, robot idx 0
     lo.synchronous = params_.synchronous;
+    // The bridge checks and clamps every command itself: anything else reaching TORCS is a
+    // bug, which the strict module shows (the car brakes, the module logs it).
+    lo.strict_actions = true;
+    // The bridge answers every state; a longer stall (a loaded machine) keeps the race
+    // synchronous rather than running on in timed mode after the stock 1 s.
+    lo.client_timeout_s = 5.0;
     lo.validate();  // throws naming the option
-    launcher_ = std::make_unique<rcbc::torcs::TorcsLauncher>(lo);
+    session.launch = lo;
   }
+  session_ = std::make_unique<rcbc::torcs::TorcsSession>(session);
+  launcher_ = session_->launcher();
+  client_ = &session_->client();
 
   updater_.setHardwareIDf("scr://%s:%d", cc.host.c_str(), cc.port);
   updater_.add("SCR link", this, &TorcsBridge::diagnoseLink);
@@ -165,41 +164,25 @@ bool TorcsBridge::masterLost() const { return master_watch_->lost(); }
 
 TorcsBridge::~TorcsBridge() {
   master_watch_.reset();
-  client_->close();
-  launcher_.reset();  // stops TORCS when this node started it
+  session_.reset();  // stops TORCS when this node started it
 }
 
 void TorcsBridge::commandCallback(const ros::MessageEvent<rcbc::VehicleCommand const>& event) {
   const rcbc::VehicleCommand::ConstPtr& msg = event.getConstMessage();
-  ScrAction action;
-  std::string reason;
-  const CommandCheck check = checkCommand(*msg, action, &reason);
   std::lock_guard<std::mutex> lock(mutex_);
-  ++counters_.commands;
   if (dropping_commands_) {
     // No car to command: nothing of it may carry over into the relaunched race.
     ++counters_.dropped_while_down;
     return;
   }
-  has_command_ = true;
-  command_receipt_sim_s_ = published_sim_s_;
-  command_receipt_wall_ = ros::WallTime::now();
-  publishers_[event.getPublisherName()] = {published_sim_s_, command_receipt_wall_};
-  if (check == CommandCheck::Rejected) {
-    ++counters_.rejected_commands;
-    last_reject_reason_ = reason;
-    command_valid_ = false;  // the watchdog holds the car until a valid command comes
-    ROS_WARN_THROTTLE(1.0, "vehicle/command rejected: %s (%llu rejected so far); braking", reason.c_str(),
-                      static_cast<unsigned long long>(counters_.rejected_commands));
-  } else {
-    if (check == CommandCheck::Clamped) {
-      ++counters_.clamped_commands;
-      last_clamp_reason_ = reason;
-      ROS_WARN_THROTTLE(5.0, "vehicle/command clamped: %s", reason.c_str());
-    }
-    command_action_ = action;
-    command_valid_ = true;
-  }
+  const CommandCheck check = arbiter_.receive(toDriveCommand(*msg), event.getPublisherName(),
+                                              published_sim_s_, ros::WallTime::now().toSec());
+  if (check == CommandCheck::Rejected)
+    ROS_WARN_THROTTLE(1.0, "vehicle/command rejected: %s (%llu rejected so far); braking",
+                      arbiter_.lastRejectReason().c_str(),
+                      static_cast<unsigned long long>(arbiter_.counters().rejected));
+  else if (check == CommandCheck::Clamped)
+    ROS_WARN_THROTTLE(5.0, "vehicle/command clamped: %s", arbiter_.lastClampReason().c_str());
   if (awaiting_answer_ && msg->header.stamp >= awaited_stamp_) {
     answered_ = true;
     answer_cv_.notify_all();
@@ -224,12 +207,12 @@ bool TorcsBridge::restartCallback(std_srvs::Trigger::Request&, std_srvs::Trigger
 
 bool TorcsBridge::establishLink(bool relaunch) {
   int failed_handshakes = 0;
-  while (ros::ok() && !master_watch_->lost()) {
+  while (ros::ok() && !stop_ && !master_watch_->lost()) {
     try {
       if (launcher_ && (relaunch || !launcher_->isRunning())) {
         link_state_ = "relaunching TORCS";
         ROS_WARN("torcs_bridge: relaunching TORCS");
-        launcher_->relaunch();
+        session_->relaunch();
         ++counters_.relaunches;
       }
       link_state_ = "handshake";
@@ -272,10 +255,12 @@ ros::Time TorcsBridge::publishState(const ScrState& state) {
   last_sim_s_ = sim_s;
   const ros::Time stamp(sim_s);
 
-  rcbc::VehicleState msg;
-  toMsg(state, msg, tick);
-  msg.header.stamp = stamp;
-  msg.header.frame_id = params_.base_frame;
+  // Published as a shared pointer: subscribers in this process (nodelets) get it as it is,
+  // without serialization.
+  const rcbc::VehicleStatePtr msg = boost::make_shared<rcbc::VehicleState>();
+  toMsg(state, *msg, tick);
+  msg->header.stamp = stamp;
+  msg->header.frame_id = params_.base_frame;
   {
     // Armed before publishing: the answer may arrive before publish() returns.
     std::lock_guard<std::mutex> lock(mutex_);
@@ -320,65 +305,27 @@ void TorcsBridge::waitForAnswer(const ros::Time&) {
 }
 
 ScrAction TorcsBridge::chooseAction(const ScrState& state, const ros::Time& now) {
-  ScrAction action;
-  bool hold = true;
+  rcbc::torcs::CommandArbiter::Decision d;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     awaiting_answer_ = false;
-    last_command_age_s_ = has_command_ ? now.toSec() - command_receipt_sim_s_ : -1.0;
-    // A command received before the first state has receipt time -1: it counts as stale.
-    // Two controllers at once (e.g. teleop and the policy) would take turns at the wheel:
-    // brake until only one has been heard for command_timeout.
-    std::string heard;
-    int recent = 0;
-    const ros::WallTime wall_now = ros::WallTime::now();
-    for (auto it = publishers_.begin(); it != publishers_.end();) {
-      if (now.toSec() - it->second.first > params_.command_timeout + 1e-9 &&
-          (wall_now - it->second.second).toSec() > kPublisherMemoryWall) {
-        it = publishers_.erase(it);
-        continue;
-      }
-      heard += (recent++ ? ", " : "") + it->first;
-      ++it;
-    }
-    const bool conflict = recent > 1;
-    if (conflict && conflict_.empty())
+    // Two controllers at once (e.g. teleop and the policy) would take turns at the wheel: the
+    // arbiter holds the car until only one is heard. roscore gone: hold it whatever comes.
+    d = arbiter_.decide(now.toSec(), ros::WallTime::now().toSec(), state.gear, master_watch_->lost());
+  }
+  if (d.conflict_changed) {
+    report_now_ = true;  // operators see it at once
+    if (d.conflict)
       ROS_ERROR(
-          "torcs_bridge: vehicle/command from %d publishers at once (%s): braking until only one is heard "
-          "for %.2f s (simulated) and %.1f s (wall)",
-          recent, heard.c_str(), params_.command_timeout, kPublisherMemoryWall);
-    else if (!conflict && !conflict_.empty())
-      ROS_WARN("torcs_bridge: only one vehicle/command publisher left (%s): following it", heard.c_str());
-    if (conflict != !conflict_.empty()) report_now_ = true;  // operators see it at once
-    conflict_ = conflict ? heard : "";
-    if (conflict) ++counters_.conflict_actions;
-    if (has_command_ && command_valid_ && command_receipt_sim_s_ >= 0 && !conflict &&
-        last_command_age_s_ <= params_.command_timeout + 1e-9 && !master_watch_->lost()) {
-      action = command_action_;
-      hold = false;
-    }
-    watchdog_active_ = hold;
-    if (hold) ++counters_.watchdog_actions;
+          "torcs_bridge: vehicle/command from more than one publisher at once (%s): braking until only one "
+          "is heard for %.2f s (simulated) and %.1f s (wall)",
+          d.heard.c_str(), params_.command_timeout, arbiter_.config().publisher_memory_wall_s);
+    else
+      ROS_WARN("torcs_bridge: only one vehicle/command publisher left (%s): following it", d.heard.c_str());
   }
-  const int engaged = std::clamp(state.gear, kMinGear, kMaxGear);
-  if (hold) return safeAction(params_.timeout_brake, engaged);
-  if (params_.automatic_gear && action.gear == 0) {
-    const std::uint64_t tick = state.has_tick ? state.tick : own_tick_;
-    if (!has_gear_ || tick < last_shift_tick_) {
-      has_gear_ = true;
-      gear_ = engaged;
-      last_shift_tick_ = tick;
-    }
-    if (tick - last_shift_tick_ >= kMinTicksBetweenShifts || gear_ < 1) {
-      const int wanted = automaticGear(engaged, state.engine_rpm);
-      if (wanted != gear_) {
-        gear_ = wanted;
-        last_shift_tick_ = tick;
-      }
-    }
-    action.gear = gear_;
-  }
-  return action;
+  if (!d.held && params_.automatic_gear && d.action.gear == 0)
+    d.action.gear = gearbox_.gearFor(state, own_tick_);
+  return d.action;
 }
 
 void TorcsBridge::paceRealTime(const ros::Time& sim_now) {
@@ -418,7 +365,7 @@ void TorcsBridge::performRestart() {
   }
   ROS_INFO("torcs_bridge: ~restart: %s", message.c_str());
   std::lock_guard<std::mutex> lock(mutex_);
-  has_command_ = false;  // the new race starts expired, like the first one
+  arbiter_.expire(false);  // the new race starts expired, like the first one
   restart_requested_ = false;
   restart_done_ = true;
   restart_ok_ = ok;
@@ -426,13 +373,10 @@ void TorcsBridge::performRestart() {
   restart_cv_.notify_all();
 }
 
-bool TorcsBridge::recoverFromTorcsDeath(std::uint64_t race_ticks, int pid) {
+bool TorcsBridge::recoverFromTorcsDeath(std::uint64_t race_ticks) {
   ++counters_.torcs_deaths;
   lost_ticks_ = race_ticks;
-  std::ostringstream what;
-  what << "TORCS (torcs-bin, pid " << pid << ") " << describeExit(launcher_->lastExit()) << " at tick "
-       << race_ticks << " of the race";
-  last_torcs_death_ = what.str();
+  last_torcs_death_ = session_->lastDeath() + " at tick " + std::to_string(race_ticks) + " of the race";
   torcs_down_ = true;
   outage_start_ = last_state_wall_.isZero() ? ros::WallTime::now() : last_state_wall_;
   {
@@ -440,9 +384,8 @@ bool TorcsBridge::recoverFromTorcsDeath(std::uint64_t race_ticks, int pid) {
     // braked (inputs start expired) until a fresh command arrives.
     std::lock_guard<std::mutex> lock(mutex_);
     dropping_commands_ = true;
-    has_command_ = false;
+    arbiter_.expire(true);
     awaiting_answer_ = false;
-    publishers_.clear();
   }
   link_state_ = "TORCS died: " + last_torcs_death_ + "; relaunching";
   ROS_ERROR("torcs_bridge: %s; relaunching it (TORCS log tail: %s)", last_torcs_death_.c_str(),
@@ -474,7 +417,7 @@ void TorcsBridge::run() {
     // The race starts when the client identifies: hold it until the recorder and the driver
     // listen, so a recording holds the race from its first tick.
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params_.subscriber_wait_timeout);
-    while (ros::ok() &&
+    while (ros::ok() && !stop_ &&
            state_pub_.getNumSubscribers() < static_cast<std::uint32_t>(params_.wait_for_subscribers) &&
            ros::WallTime::now() < give_up)
       ros::WallDuration(0.01).sleep();
@@ -497,7 +440,7 @@ void TorcsBridge::run() {
   ros::WallTime brake_since;
   double brake_from_mps = 0.0;
   std::uint64_t brake_from_tick = 0;
-  while (ros::ok()) {
+  while (ros::ok() && !stop_) {
     if (master_watch_->lost()) {
       // roscore is gone and the node will exit: leave the car braked and still, not coasting on
       // the last command (a stock SCR server keeps applying the last action it got).
@@ -525,10 +468,10 @@ void TorcsBridge::run() {
     }
     if (restart) performRestart();
 
-    const ScrClient::Event event = client_->receive(state, slice);
-    const int torcs_pid = launcher_ ? static_cast<int>(launcher_->pid()) : -1;  // forgotten once reaped
+    // The session notices our own TORCS dying within kDeathCheckPeriod (Event::Died).
+    const TorcsSession::Event event = session_->receive(state, slice);
     switch (event) {
-      case ScrClient::Event::State: {
+      case TorcsSession::Event::State: {
         consecutive_timeouts = 0;
         silent_s = 0.0;
         race_ticks = state.has_tick ? state.tick : race_ticks + 1;
@@ -557,14 +500,13 @@ void TorcsBridge::run() {
         paceRealTime(stamp);
         break;
       }
-      case ScrClient::Event::Timeout:
-        if (launcher_ && !launcher_->isRunning()) {
-          if (!recoverFromTorcsDeath(race_ticks, torcs_pid)) return;
-          consecutive_timeouts = 0;
-          silent_s = 0.0;
-          race_ticks = 0;
-          break;
-        }
+      case TorcsSession::Event::Died:
+        if (!recoverFromTorcsDeath(race_ticks)) return;
+        consecutive_timeouts = 0;
+        silent_s = 0.0;
+        race_ticks = 0;
+        break;
+      case TorcsSession::Event::Timeout:
         silent_s += slice;
         if (silent_s + 1e-9 < params_.receive_timeout) break;  // not yet a receive timeout
         silent_s = 0.0;
@@ -573,20 +515,20 @@ void TorcsBridge::run() {
         link_state_ = "no state for " + std::to_string(consecutive_timeouts * params_.receive_timeout) + " s";
         ROS_WARN_THROTTLE(5.0, "torcs_bridge: %s from %s:%d", link_state_.c_str(),
                           client_->config().host.c_str(), client_->config().port);
-        if (consecutive_timeouts >= 3 || (launcher_ && !launcher_->isRunning())) {
+        if (consecutive_timeouts >= 3 || !session_->serverRunning()) {
           ++counters_.reconnects;
           if (!establishLink(launcher_ != nullptr)) return;
           consecutive_timeouts = 0;
           race_ticks = 0;
         }
         break;
-      case ScrClient::Event::Restart:
+      case TorcsSession::Event::Restart:
         ROS_INFO("torcs_bridge: the SCR server restarted the race");
         ++counters_.reconnects;
         if (!establishLink(false)) return;
         race_ticks = 0;
         break;
-      case ScrClient::Event::Shutdown:
+      case TorcsSession::Event::Shutdown:
         ROS_INFO("torcs_bridge: race over (***shutdown***)");
         link_state_ = "race over";
         if (params_.exit_at_race_end) {
@@ -677,32 +619,33 @@ void TorcsBridge::diagnoseRate(diagnostic_updater::DiagnosticStatusWrapper& stat
 
 void TorcsBridge::diagnoseCommands(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!conflict_.empty())
+  const rcbc::torcs::CommandArbiterCounters& c = arbiter_.counters();
+  if (!arbiter_.conflict().empty())
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
-                 "vehicle/command from more than one publisher (" + conflict_ + "): braking");
+                 "vehicle/command from more than one publisher (" + arbiter_.conflict() + "): braking");
   else if (dropping_commands_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "TORCS gone: commands dropped");
-  else if (!has_command_)
+  else if (!arbiter_.hasCommand())
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no command yet: braking");
-  else if (!command_valid_)
+  else if (!arbiter_.commandValid())
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "latest command rejected (non-finite): braking");
-  else if (watchdog_active_)
+  else if (arbiter_.watchdogActive())
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "command timed out: braking");
-  else if (counters_.rejected_commands > 0)
+  else if (c.rejected > 0)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "commands flowing; some were rejected");
   else
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "commands flowing");
-  stat.add("command age (s, simulated time)", last_command_age_s_);
+  stat.add("command age (s, simulated time)", arbiter_.commandAge());
   stat.add("command timeout (s, simulated time)", params_.command_timeout);
-  stat.add("watchdog holding the car", watchdog_active_ ? "yes" : "no");
-  stat.add("commands received", counters_.commands);
-  stat.add("rejected commands", counters_.rejected_commands);
-  if (!last_reject_reason_.empty()) stat.add("last rejection", last_reject_reason_);
-  stat.add("clamped commands", counters_.clamped_commands);
-  if (!last_clamp_reason_.empty()) stat.add("last clamp", last_clamp_reason_);
-  stat.add("watchdog actions", counters_.watchdog_actions);
-  stat.add("actions braked for a publisher conflict", counters_.conflict_actions);
-  if (!conflict_.empty()) stat.add("conflicting publishers", conflict_);
+  stat.add("watchdog holding the car", arbiter_.watchdogActive() ? "yes" : "no");
+  stat.add("commands received", c.commands + counters_.dropped_while_down);
+  stat.add("rejected commands", c.rejected);
+  if (!arbiter_.lastRejectReason().empty()) stat.add("last rejection", arbiter_.lastRejectReason());
+  stat.add("clamped commands", c.clamped);
+  if (!arbiter_.lastClampReason().empty()) stat.add("last clamp", arbiter_.lastClampReason());
+  stat.add("watchdog actions", c.watchdog_actions);
+  stat.add("actions braked for a publisher conflict", c.conflict_actions);
+  if (!arbiter_.conflict().empty()) stat.add("conflicting publishers", arbiter_.conflict());
   stat.add("commands dropped while TORCS was gone", counters_.dropped_while_down);
   stat.add("answers within sync_command_wait", counters_.answered_in_time);
   stat.add("waits expired", counters_.answer_waits_expired);

@@ -1,12 +1,21 @@
 // Control steps per second against real TORCS 1.3.7 (console mode, synchronous: TORCS waits
 // for every action) through ScrClient, and through TorcsEnv (observation, reward, gears on
 // top). One step = one SCR state received + one action sent = 20 ms of simulated time.
-// Target: >= 10,000 steps/s per TORCS instance (200x real time).
+// Each instance's torcs-bin and its client thread run on one CPU (--no-pin: anywhere): the
+// step is a ping-pong of two processes, and on this 2-vCPU VM a wake-up across CPUs (an idle
+// vCPU woken by an IPI) costs about 4x the CPU time per step of a hand-over on one CPU. Left to
+// the kernel, a run keeps whichever placement it started with, hence the two clusters of
+// steps/s between runs (measured: forced apart 3,450-4,040 steps/s, 60 + 72 us CPU per step;
+// on one CPU 12,700-16,100, 15 + 28 us, on the same busy machine).
+// Target: >= 20,000 synchronous steps/s per TORCS instance (400x real time) on an idle machine.
 //
-//   torcs_steps [steps per instance = 30000] [instances = 1]
+//   torcs_steps [steps per instance = 30000] [instances = 1] [--runs N] [--no-env] [--no-pin]
 //
 // Prints wall-clock steps/s, and CPU time per step of this process and of torcs-bin (from
 // /proc), since the machine is shared and wall-clock figures move with its load.
+#include <CLI/CLI.hpp>
+
+#include <sched.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -54,12 +63,15 @@ ScrAction followAxis(const ScrState& s) {
   ScrAction a;
   a.steering = std::clamp((s.angle_rad - 0.5 * s.track_position) / kScrSteerFullLockRad, -1.0, 1.0);
   a.throttle = s.speed_x_mps < 25.0 ? 1.0 : 0.0;
-  a.gear = rcbc::envs::torcsAutomaticGear(s);
+  a.gear = rcbc::torcs::Gearbox::shiftPoint(s.gear, s.engine_rpm);
   return a;
 }
 
-TorcsLaunchOptions launchOptions(int port) {
+// cpu >= 0: torcs-bin and the calling (client) thread both run on that CPU only.
+TorcsLaunchOptions launchOptions(int port, int cpu) {
+  if (cpu >= 0) pinCallingThreadToCpu(cpu);
   TorcsLaunchOptions o;
+  o.cpu = cpu;
   o.base_port = port;
   o.laps = 1000;  // never ends during the benchmark
   o.synchronous = true;
@@ -82,8 +94,8 @@ struct Result {
 };
 
 // Bare ScrClient loop.
-Result runClient(int port, long steps) {
-  TorcsLauncher launcher(launchOptions(port));
+Result runClient(int port, long steps, int cpu) {
+  TorcsLauncher launcher(launchOptions(port, cpu));
   launcher.start();
   ScrClient client(clientConfig(port));
   client.connect();
@@ -119,8 +131,8 @@ Result runClient(int port, long steps) {
 }
 
 // The same through TorcsEnv (caller-owned Step, no allocation per step).
-Result runEnv(int port, long steps) {
-  TorcsLauncher launcher(launchOptions(port));
+Result runEnv(int port, long steps, int cpu) {
+  TorcsLauncher launcher(launchOptions(port, cpu));
   launcher.start();
   rcbc::envs::TorcsEnvConfig config;
   config.client = clientConfig(port);
@@ -158,6 +170,17 @@ Result runEnv(int port, long steps) {
   return r;
 }
 
+// Steps per second per instance of one run (the slowest instance's wall time).
+double stepsPerInstance(const std::vector<Result>& results) {
+  long steps = 0;
+  double wall = 0;
+  for (const Result& r : results) {
+    steps += r.steps;
+    wall = std::max(wall, r.wall_s);
+  }
+  return steps / wall / static_cast<double>(results.size());
+}
+
 void print(const char* what, int instances, const std::vector<Result>& results) {
   long steps = 0;
   double wall = 0, client = 0, torcs = 0;
@@ -183,14 +206,17 @@ void print(const char* what, int instances, const std::vector<Result>& results) 
 }
 
 template <typename Run>
-std::vector<Result> parallel(int instances, long steps, int port0, Run run) {
+std::vector<Result> parallel(int instances, long steps, int port0, bool pin, Run run) {
+  const int cpus = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // Instance 0 on the CPU the kernel runs us on now (the one it found free), the others next.
+  const int first_cpu = std::max(::sched_getcpu(), 0);
   std::vector<Result> results(instances);
   std::vector<std::thread> threads;
   std::atomic<bool> failed{false};
   for (int k = 0; k < instances; ++k)
     threads.emplace_back([&, k] {
       try {
-        results[k] = run(port0 + 10 * k, steps);
+        results[k] = run(port0 + 10 * k, steps, pin ? (first_cpu + k) % cpus : -1);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "instance %d: %s\n", k, e.what());
         failed = true;
@@ -204,21 +230,50 @@ std::vector<Result> parallel(int instances, long steps, int port0, Run run) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const long steps = argc > 1 ? std::stol(argv[1]) : 30000;
-  const int instances = argc > 2 ? std::stoi(argv[2]) : 1;
-  if (steps <= 0 || instances <= 0) {
-    std::fprintf(stderr, "usage: torcs_steps [steps per instance > 0] [instances > 0]\n");
-    return 2;
-  }
+  long steps = 30000;
+  int instances = 1, runs = 1;
+  bool env = true, pin = true;
+  CLI::App app{
+      "Synchronous SCR steps per second against real TORCS 1.3.7 (console mode), through ScrClient "
+      "and through TorcsEnv; every run is printed",
+      "torcs_steps"};
+  app.add_option("steps", steps, "steps per instance and run")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("instances", instances, "TORCS instances side by side")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--runs", runs, "repeat the measurement this many times (fresh TORCS each time)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  app.add_flag("!--no-env", env, "measure only the bare ScrClient loop");
+  app.add_flag(
+      "!--no-pin", pin,
+      "let the kernel place torcs-bin and its client (default: instance k and its client thread on one "
+      "CPU, instance 0 on the CPU the benchmark started on, the next ones on the following CPUs)");
+  CLI11_PARSE(app, argc, argv);
   const int port0 = 21000 + static_cast<int>(::getpid() % 1000) * 10;
-  std::printf("TORCS 1.3.7 console mode, synchronous, g-track-1, car1-trb1, %u CPU cores\n",
-              std::thread::hardware_concurrency());
+  std::printf("TORCS 1.3.7 console mode, synchronous, g-track-1, car1-trb1, %u CPU cores%s\n",
+              std::thread::hardware_concurrency(), pin ? ", each instance pinned to one CPU" : "");
+  std::vector<double> per_instance;
   try {
-    print("ScrClient", instances, parallel(instances, steps, port0, runClient));
-    print("TorcsEnv", instances, parallel(instances, steps, port0 + 5000, runEnv));
+    for (int run = 1; run <= runs; ++run) {
+      if (runs > 1) std::printf("run %d of %d\n", run, runs);
+      const std::vector<Result> results = parallel(instances, steps, port0, pin, runClient);
+      print("ScrClient", instances, results);
+      per_instance.push_back(stepsPerInstance(results));
+      if (env) print("TorcsEnv", instances, parallel(instances, steps, port0 + 5000, pin, runEnv));
+      std::fflush(stdout);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "torcs_steps: %s\n", e.what());
     return 1;
+  }
+  if (runs > 1) {
+    const auto [lo, hi] = std::minmax_element(per_instance.begin(), per_instance.end());
+    std::printf("ScrClient steps/s per instance over %d runs: min %.0f, max %.0f:", runs, *lo, *hi);
+    for (double x : per_instance) std::printf(" %.0f", x);
+    std::printf("\n");
   }
   return 0;
 }

@@ -65,6 +65,36 @@ struct ScrState {
   std::vector<std::pair<std::string, std::vector<std::string>>> unknown_groups;
 };
 
+// The one list of SCR state groups, in the order the stock server sends them, then our two
+// extras. parseState and formatState go by it, and so does the TORCS module's state, so a
+// group is named, counted and converted in this one place.
+enum class ScrGroupKind {
+  Reals,    // `count` real numbers (the state's std::array or double member)
+  Integer,  // one integer (gear, racePos)
+  Tick,     // (tick N): present when has_tick
+  Pose,     // (pose X Y YAW): present when has_pose
+};
+struct ScrStateGroup {
+  std::string_view name;
+  ScrGroupKind kind;
+  int count;           // values in the group
+  bool mandatory;      // every SCR server sends it (a state without it does not parse)
+  double wire_per_si;  // value on the wire = SI value * wire_per_si (km/h per m/s for speeds)
+  double si_per_wire;  // its inverse, as the parser applies it
+  // Reals: the first of `count` values in a state (the same member for const access).
+  double* (*reals)(ScrState&);
+  // Integer: the value in a state.
+  int* (*integer)(ScrState&);
+};
+extern const ScrStateGroup kScrStateGroups[];
+extern const int kScrStateGroupCount;
+
+// Calls visit(group, values, count) for every group of `state` that a server sends, in wire
+// order and wire units (speeds in km/h; integers as whole doubles; tick and pose only when
+// has_tick / has_pose). `values` is valid during the call only.
+template <typename Visit>
+void forEachScrGroup(const ScrState& state, Visit&& visit);
+
 // Result of a parse: ok, or what went wrong and where (byte offset into the input).
 struct ScrParseStatus {
   bool ok = true;
@@ -97,7 +127,7 @@ struct ScrAction {
   double brake = 0.0;      // brake: [0, 1]
   double clutch = 0.0;     // clutch: [0, 1]
   int gear = 1;            // gear: -1 (reverse) .. 6
-  double focus_deg = 0.0;  // focus: direction of the focus sensors, [-90, 90] degrees
+  double focus_deg = 0.0;  // focus: direction of the focus sensors, [-90, 90] degrees (outside: none)
   int meta = 0;            // meta: 1 asks the server to restart the race
 };
 
@@ -106,10 +136,42 @@ struct ScrAction {
 // (callers clamp first: a clamp does not catch NaN, this does).
 void formatAction(const ScrAction& action, std::string& out);
 std::string formatAction(const ScrAction& action);
-// Strict parse of an action string (what a server does). Missing keys keep the SCR
-// defaults (0, gear 1); `focus` accepts 1..5 values (snakeoil sends 5) and keeps the first.
-// Values must be finite and in range.
+// Strict parse of an action string. Missing keys keep the SCR defaults (0, gear 1);
+// `focus` accepts 1..5 values (snakeoil sends 5) and keeps the first. Values must be finite
+// and in range; an unknown or duplicate key is an error.
 ScrParseStatus parseAction(std::string_view text, ScrAction& action);
+
+// What a stock-compatible parse (parseActionAsStock) corrected in one action. Each kind is
+// what the stock SCR server does silently.
+enum class ScrActionCorrection : int {
+  AccelClamped,   // accel outside [0, 1]: clamped
+  BrakeClamped,   // brake outside [0, 1]: clamped
+  ClutchClamped,  // clutch outside [0, 1]: clamped
+  SteerClamped,   // steer outside [-1, 1]: clamped
+  GearClamped,    // gear outside [-1, 6] or not an integer: clamped, truncated towards 0
+  FocusIgnored,   // focus outside [-90, 90]: no focus reading (the focus sensors read -1)
+  MetaIgnored,    // meta other than 0 or 1: taken as 0 (no restart)
+  UnknownKey,     // a group the protocol does not define: ignored
+  DuplicateKey,   // a key given twice: the first value counts
+};
+inline constexpr int kScrActionCorrectionKinds = 9;
+// "accel clamped", "focus outside [-90, 90]: no focus reading", ...
+const char* toString(ScrActionCorrection kind);
+
+struct ScrActionCorrections {
+  std::array<bool, kScrActionCorrectionKinds> seen{};  // by ScrActionCorrection
+  // The value as sent (for UnknownKey/DuplicateKey: the key), for logs.
+  std::array<std::string, kScrActionCorrectionKinds> value;
+  bool any() const;
+  bool has(ScrActionCorrection kind) const { return seen[static_cast<int>(kind)]; }
+};
+
+// An action as the stock SCR server takes it: values clamped into their ranges, focus
+// outside +-90 kept as sent (it means "no focus reading"), unknown keys ignored, each kind
+// noted in `corrections`. Fails only when the datagram cannot be parsed (malformed groups or
+// numbers) or carries a non-finite value (NaN, inf): the caller then applies a safe action.
+ScrParseStatus parseActionAsStock(std::string_view text, ScrAction& action,
+                                  ScrActionCorrections& corrections);
 
 // The 19 range-finder angles of the stock clients: -90..+90 degrees in steps of 10.
 std::array<double, kScrTrackSensors> defaultTrackSensorAngles();
@@ -126,5 +188,36 @@ enum class ScrMessageKind { Identified, Restart, Shutdown, State, Unknown };
 // State for anything starting with '(' (to be parsed), Unknown otherwise.
 ScrMessageKind classifyMessage(std::string_view text);
 const char* toString(ScrMessageKind kind);
+
+template <typename Visit>
+void forEachScrGroup(const ScrState& state, Visit&& visit) {
+  double wire[kScrOpponentSensors];  // the largest group
+  // The accessors take a mutable state (parseState writes through them); nothing is written here.
+  ScrState& s = const_cast<ScrState&>(state);
+  for (int k = 0; k < kScrStateGroupCount; ++k) {
+    const ScrStateGroup& g = kScrStateGroups[k];
+    switch (g.kind) {
+      case ScrGroupKind::Reals: {
+        const double* v = g.reals(s);
+        for (int i = 0; i < g.count; ++i) wire[i] = g.wire_per_si == 1.0 ? v[i] : v[i] * g.wire_per_si;
+        break;
+      }
+      case ScrGroupKind::Integer:
+        wire[0] = *g.integer(s);
+        break;
+      case ScrGroupKind::Tick:
+        if (!state.has_tick) continue;
+        wire[0] = static_cast<double>(state.tick);
+        break;
+      case ScrGroupKind::Pose:
+        if (!state.has_pose) continue;
+        wire[0] = state.pose_x_m;
+        wire[1] = state.pose_y_m;
+        wire[2] = state.pose_yaw_rad;
+        break;
+    }
+    visit(g, static_cast<const double*>(wire), g.count);
+  }
+}
 
 }  // namespace rcbc::torcs

@@ -1,11 +1,52 @@
 #include "rcbc/torcs/scr_codec.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
 
 namespace rcbc::torcs {
+
+namespace {
+using K = ScrGroupKind;
+template <std::size_t N>
+double* first(std::array<double, N>& a) {
+  return a.data();
+}
+}  // namespace
+
+// Wire order: the stock SCR server's (focus last), then (tick) and (pose).
+const ScrStateGroup kScrStateGroups[] = {
+    {"angle", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.angle_rad; }, nullptr},
+    {"curLapTime", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.current_lap_time_s; }, nullptr},
+    {"damage", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.damage; }, nullptr},
+    {"distFromStart", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.distance_from_start_m; },
+     nullptr},
+    {"distRaced", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.distance_raced_m; }, nullptr},
+    {"fuel", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.fuel_l; }, nullptr},
+    {"gear", K::Integer, 1, true, 1.0, 1.0, nullptr, [](ScrState& s) { return &s.gear; }},
+    {"lastLapTime", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.last_lap_time_s; }, nullptr},
+    {"opponents", K::Reals, kScrOpponentSensors, true, 1.0, 1.0,
+     [](ScrState& s) { return first(s.opponents_m); }, nullptr},
+    {"racePos", K::Integer, 1, true, 1.0, 1.0, nullptr, [](ScrState& s) { return &s.race_position; }},
+    {"rpm", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.engine_rpm; }, nullptr},
+    {"speedX", K::Reals, 1, true, 3.6, kKmhToMps, [](ScrState& s) { return &s.speed_x_mps; }, nullptr},
+    {"speedY", K::Reals, 1, true, 3.6, kKmhToMps, [](ScrState& s) { return &s.speed_y_mps; }, nullptr},
+    {"speedZ", K::Reals, 1, true, 3.6, kKmhToMps, [](ScrState& s) { return &s.speed_z_mps; }, nullptr},
+    {"track", K::Reals, kScrTrackSensors, true, 1.0, 1.0, [](ScrState& s) { return first(s.track_edges_m); },
+     nullptr},
+    {"trackPos", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.track_position; }, nullptr},
+    {"wheelSpinVel", K::Reals, kScrWheels, true, 1.0, 1.0,
+     [](ScrState& s) { return first(s.wheel_spin_rad_s); }, nullptr},
+    {"z", K::Reals, 1, true, 1.0, 1.0, [](ScrState& s) { return &s.z_m; }, nullptr},
+    {"focus", K::Reals, kScrFocusSensors, true, 1.0, 1.0, [](ScrState& s) { return first(s.focus_m); },
+     nullptr},
+    {"tick", K::Tick, 1, false, 1.0, 1.0, nullptr, nullptr},
+    {"pose", K::Pose, 3, false, 1.0, 1.0, nullptr, nullptr},
+};
+const int kScrStateGroupCount = static_cast<int>(sizeof kScrStateGroups / sizeof kScrStateGroups[0]);
+
 namespace {
 
 bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
@@ -150,40 +191,9 @@ ScrParseStatus readIntegral(std::string_view name, std::size_t name_offset, Toke
   return {};
 }
 
-enum Group : int {
-  kAngle,
-  kCurLapTime,
-  kDamage,
-  kDistFromStart,
-  kDistRaced,
-  kFocus,
-  kFuel,
-  kGear,
-  kLastLapTime,
-  kOpponents,
-  kRacePos,
-  kRpm,
-  kSpeedX,
-  kSpeedY,
-  kSpeedZ,
-  kTrack,
-  kTrackPos,
-  kWheelSpinVel,
-  kZ,
-  kNumMandatory,  // groups above are mandatory; below are our optional extras
-  kTick = kNumMandatory,
-  kPose,
-  kNumGroups
-};
-
-constexpr std::string_view kGroupNames[kNumGroups] = {
-    "angle",  "curLapTime",  "damage",    "distFromStart", "distRaced", "focus",  "fuel",
-    "gear",   "lastLapTime", "opponents", "racePos",       "rpm",       "speedX", "speedY",
-    "speedZ", "track",       "trackPos",  "wheelSpinVel",  "z",         "tick",   "pose"};
-
 int findGroup(std::string_view name) {
-  for (int g = 0; g < kNumGroups; ++g)
-    if (kGroupNames[g] == name) return g;
+  for (int g = 0; g < kScrStateGroupCount; ++g)
+    if (kScrStateGroups[g].name == name) return g;
   return -1;
 }
 
@@ -236,84 +246,35 @@ ScrParseStatus parseState(std::string_view text, ScrState& s) {
   s.has_tick = false;
   s.has_pose = false;
   s.unknown_groups.clear();
-  bool seen[kNumGroups] = {};
+  bool seen[32] = {};
+  static_assert(sizeof seen >= sizeof kScrStateGroups / sizeof kScrStateGroups[0]);
   double buf[kScrOpponentSensors];
 
   ScrParseStatus st = scanGroups(text, [&](std::string_view name, std::size_t off, Tokens& tokens) {
-    const int g = findGroup(name);
-    if (g < 0) {
+    const int k = findGroup(name);
+    if (k < 0) {
       auto& group = s.unknown_groups.emplace_back(std::string(name), std::vector<std::string>{});
       std::string_view tok;
       std::size_t tok_off = 0;
       while (tokens.next(tok, tok_off)) group.second.emplace_back(tok);
       return ScrParseStatus{};
     }
-    if (seen[g]) return failure("duplicate group '" + std::string(name) + "'", off);
-    seen[g] = true;
+    if (seen[k]) return failure("duplicate group '" + std::string(name) + "'", off);
+    seen[k] = true;
+    const ScrStateGroup& g = kScrStateGroups[k];
     ScrParseStatus r;
-    auto one = [&](double& dst, double scale = 1.0) {
-      r = readNumbers(name, off, tokens, buf, 1);
-      if (r) dst = buf[0] * scale;
-    };
-    switch (g) {
-      case kAngle:
-        one(s.angle_rad);
+    switch (g.kind) {
+      case ScrGroupKind::Reals: {
+        double* dst = g.reals(s);
+        r = readNumbers(name, off, tokens, dst, g.count);
+        if (r && g.si_per_wire != 1.0)
+          for (int i = 0; i < g.count; ++i) dst[i] *= g.si_per_wire;
         break;
-      case kCurLapTime:
-        one(s.current_lap_time_s);
+      }
+      case ScrGroupKind::Integer:
+        r = readIntegral(name, off, tokens, *g.integer(s));
         break;
-      case kDamage:
-        one(s.damage);
-        break;
-      case kDistFromStart:
-        one(s.distance_from_start_m);
-        break;
-      case kDistRaced:
-        one(s.distance_raced_m);
-        break;
-      case kFocus:
-        r = readNumbers(name, off, tokens, s.focus_m.data(), kScrFocusSensors);
-        break;
-      case kFuel:
-        one(s.fuel_l);
-        break;
-      case kGear:
-        r = readIntegral(name, off, tokens, s.gear);
-        break;
-      case kLastLapTime:
-        one(s.last_lap_time_s);
-        break;
-      case kOpponents:
-        r = readNumbers(name, off, tokens, s.opponents_m.data(), kScrOpponentSensors);
-        break;
-      case kRacePos:
-        r = readIntegral(name, off, tokens, s.race_position);
-        break;
-      case kRpm:
-        one(s.engine_rpm);
-        break;
-      case kSpeedX:
-        one(s.speed_x_mps, kKmhToMps);
-        break;
-      case kSpeedY:
-        one(s.speed_y_mps, kKmhToMps);
-        break;
-      case kSpeedZ:
-        one(s.speed_z_mps, kKmhToMps);
-        break;
-      case kTrack:
-        r = readNumbers(name, off, tokens, s.track_edges_m.data(), kScrTrackSensors);
-        break;
-      case kTrackPos:
-        one(s.track_position);
-        break;
-      case kWheelSpinVel:
-        r = readNumbers(name, off, tokens, s.wheel_spin_rad_s.data(), kScrWheels);
-        break;
-      case kZ:
-        one(s.z_m);
-        break;
-      case kTick: {
+      case ScrGroupKind::Tick: {
         std::string_view tok;
         std::size_t tok_off = off;
         if (!tokens.next(tok, tok_off)) return failure("group 'tick' has 0 values, expected 1", off);
@@ -323,7 +284,7 @@ ScrParseStatus parseState(std::string_view text, ScrState& s) {
         s.has_tick = true;
         break;
       }
-      case kPose:
+      case ScrGroupKind::Pose:
         r = readNumbers(name, off, tokens, buf, 3);
         if (r) {
           s.pose_x_m = buf[0];
@@ -332,15 +293,14 @@ ScrParseStatus parseState(std::string_view text, ScrState& s) {
           s.has_pose = true;
         }
         break;
-      default:
-        break;
     }
     return r;
   });
   if (!st) return st;
-  for (int g = 0; g < kNumMandatory; ++g)
-    if (!seen[g])
-      return failure("mandatory group '" + std::string(kGroupNames[g]) + "' is missing", text.size());
+  for (int k = 0; k < kScrStateGroupCount; ++k)
+    if (kScrStateGroups[k].mandatory && !seen[k])
+      return failure("mandatory group '" + std::string(kScrStateGroups[k].name) + "' is missing",
+                     text.size());
   return {};
 }
 
@@ -353,38 +313,20 @@ ScrState parseStateOrThrow(std::string_view text) {
 
 void formatState(const ScrState& s, std::string& out) {
   out.clear();
-  constexpr double kMpsToKmh = 3.6;
-  appendGroup(out, "angle", s.angle_rad);
-  appendGroup(out, "curLapTime", s.current_lap_time_s);
-  appendGroup(out, "damage", s.damage);
-  appendGroup(out, "distFromStart", s.distance_from_start_m);
-  appendGroup(out, "distRaced", s.distance_raced_m);
-  appendGroup(out, "focus", s.focus_m.data(), kScrFocusSensors);
-  appendGroup(out, "fuel", s.fuel_l);
-  appendIntGroup(out, "gear", s.gear);
-  appendGroup(out, "lastLapTime", s.last_lap_time_s);
-  appendGroup(out, "opponents", s.opponents_m.data(), kScrOpponentSensors);
-  appendIntGroup(out, "racePos", s.race_position);
-  appendGroup(out, "rpm", s.engine_rpm);
-  appendGroup(out, "speedX", s.speed_x_mps, kMpsToKmh);
-  appendGroup(out, "speedY", s.speed_y_mps, kMpsToKmh);
-  appendGroup(out, "speedZ", s.speed_z_mps, kMpsToKmh);
-  appendGroup(out, "track", s.track_edges_m.data(), kScrTrackSensors);
-  appendGroup(out, "trackPos", s.track_position);
-  appendGroup(out, "wheelSpinVel", s.wheel_spin_rad_s.data(), kScrWheels);
-  appendGroup(out, "z", s.z_m);
-  if (s.has_tick) {
-    out += "(tick ";
-    char buf[32];
-    auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), s.tick);
-    (void)ec;
-    out.append(buf, ptr);
-    out += ')';
-  }
-  if (s.has_pose) {
-    const double pose[3] = {s.pose_x_m, s.pose_y_m, s.pose_yaw_rad};
-    appendGroup(out, "pose", pose, 3);
-  }
+  forEachScrGroup(s, [&](const ScrStateGroup& g, const double* values, int count) {
+    if (g.kind == ScrGroupKind::Integer) {
+      appendIntGroup(out, g.name.data(), static_cast<long long>(values[0]));
+    } else if (g.kind == ScrGroupKind::Tick) {
+      out += "(tick ";
+      char buf[32];
+      auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), s.tick);  // exact beyond 2^53 too
+      (void)ec;
+      out.append(buf, ptr);
+      out += ')';
+    } else {
+      appendGroup(out, g.name.data(), values, count);
+    }
+  });
   for (const auto& [name, values] : s.unknown_groups) {
     out += '(';
     out += name;
@@ -427,74 +369,154 @@ std::string formatAction(const ScrAction& action) {
   return out;
 }
 
-ScrParseStatus parseAction(std::string_view text, ScrAction& a) {
+namespace {
+
+struct ActionKey {
+  std::string_view name;
+  double lo, hi;
+  ScrActionCorrection correction;  // when a stock-compatible parse corrects it
+};
+constexpr int kActionKeys = 7;
+constexpr ActionKey kActionKeyTable[kActionKeys] = {{"accel", 0, 1, ScrActionCorrection::AccelClamped},
+                                                    {"brake", 0, 1, ScrActionCorrection::BrakeClamped},
+                                                    {"clutch", 0, 1, ScrActionCorrection::ClutchClamped},
+                                                    {"gear", -1, 6, ScrActionCorrection::GearClamped},
+                                                    {"steer", -1, 1, ScrActionCorrection::SteerClamped},
+                                                    {"focus", -90, 90, ScrActionCorrection::FocusIgnored},
+                                                    {"meta", 0, 1, ScrActionCorrection::MetaIgnored}};
+
+void setActionField(ScrAction& a, int key, double v) {
+  switch (key) {
+    case 0:
+      a.throttle = v;
+      break;
+    case 1:
+      a.brake = v;
+      break;
+    case 2:
+      a.clutch = v;
+      break;
+    case 3:
+      a.gear = static_cast<int>(v);
+      break;
+    case 4:
+      a.steering = v;
+      break;
+    case 5:
+      a.focus_deg = v;
+      break;
+    case 6:
+      a.meta = static_cast<int>(v);
+      break;
+  }
+}
+
+void note(ScrActionCorrections* c, ScrActionCorrection kind, std::string_view value) {
+  const int k = static_cast<int>(kind);
+  if (c->seen[k]) return;
+  c->seen[k] = true;
+  c->value[k].assign(value);
+}
+
+// The one action parser: strict when `corrections` is null, else as the stock server.
+ScrParseStatus parseActionImpl(std::string_view text, ScrAction& a, ScrActionCorrections* corrections) {
   a = ScrAction{};
-  std::string seen;  // names already read, separated by spaces (at most 7 short names)
+  if (corrections) *corrections = ScrActionCorrections{};
+  const bool strict = corrections == nullptr;
+  unsigned seen_keys = 0;  // bit k: kActionKeyTable[k] already read
   return scanGroups(text, [&](std::string_view name, std::size_t off, Tokens& tokens) {
-    struct Key {
-      std::string_view name;
-      double lo, hi;
-    };
-    static constexpr Key kKeys[] = {{"accel", 0, 1},  {"brake", 0, 1},    {"clutch", 0, 1}, {"gear", -1, 6},
-                                    {"steer", -1, 1}, {"focus", -90, 90}, {"meta", 0, 1}};
     int k = 0;
-    while (k < 7 && kKeys[k].name != name) ++k;
-    if (k == 7) return failure("unknown action key '" + std::string(name) + "'", off);
-    const std::string tag = " " + std::string(name) + " ";
-    if (seen.find(tag) != std::string::npos)
-      return failure("duplicate action key '" + std::string(name) + "'", off);
-    seen += tag;
+    while (k < kActionKeys && kActionKeyTable[k].name != name) ++k;
+    if (k == kActionKeys) {
+      if (strict) return failure("unknown action key '" + std::string(name) + "'", off);
+      note(corrections, ScrActionCorrection::UnknownKey, name);  // stock: ignored, whatever it holds
+      return ScrParseStatus{};
+    }
     double v[kScrFocusSensors];
-    ScrParseStatus r;
-    if (name == "focus") {
-      // snakeoil sends all five focus directions; the server uses the first.
-      std::string_view tok;
-      std::size_t tok_off = off;
-      int n = 0;
-      while (tokens.next(tok, tok_off)) {
-        if (n == kScrFocusSensors) return failure("action key 'focus' has more than 5 values", tok_off);
-        if (!parseDouble(tok, v[n]))
-          return failure("action 'focus' value " + quoted(tok) + " is not a finite number", tok_off);
-        ++n;
+    std::string_view tok, first_tok;
+    std::size_t tok_off = off;
+    int n = 0;
+    const int most = k == 5 ? kScrFocusSensors : 1;  // snakeoil sends all five focus directions
+    while (tokens.next(tok, tok_off)) {
+      if (n == most)
+        return failure(
+            "action key '" + std::string(name) + "' has more than " + std::to_string(most) + " value(s)",
+            tok_off);
+      if (!parseDouble(tok, v[n]))
+        return failure("action '" + std::string(name) + "' value " + quoted(tok) + " is not a finite number",
+                       tok_off);
+      if (n == 0) first_tok = tok;
+      ++n;
+    }
+    if (n == 0) return failure("action key '" + std::string(name) + "' has no value", off);
+    if (seen_keys & (1u << k)) {
+      if (strict) return failure("duplicate action key '" + std::string(name) + "'", off);
+      note(corrections, ScrActionCorrection::DuplicateKey, name);
+      return ScrParseStatus{};
+    }
+    seen_keys |= 1u << k;
+    const ActionKey& key = kActionKeyTable[k];
+    const bool integral = k == 3 || k == 6;
+    const bool in_range = v[0] >= key.lo && v[0] <= key.hi && (!integral || v[0] == std::floor(v[0]));
+    if (!in_range) {
+      if (strict) {
+        if (v[0] < key.lo || v[0] > key.hi)
+          return failure("action '" + std::string(name) + "' value " + std::to_string(v[0]) +
+                             " is outside [" + std::to_string(key.lo) + ", " + std::to_string(key.hi) + "]",
+                         off);
+        return failure(
+            "action '" + std::string(name) + "' value " + std::to_string(v[0]) + " is not an integer", off);
       }
-      if (n == 0) return failure("action key 'focus' has no value", off);
-    } else {
-      r = readNumbers(name, off, tokens, v, 1);
-      if (!r) return r;
+      note(corrections, key.correction, first_tok);
+      if (k == 5) {
+        // Kept as sent: out of range means "no focus reading" to the server.
+      } else if (k == 6) {
+        v[0] = 0.0;
+      } else {
+        v[0] = std::clamp(integral ? std::trunc(v[0]) : v[0], key.lo, key.hi);
+      }
     }
-    if (v[0] < kKeys[k].lo || v[0] > kKeys[k].hi)
-      return failure("action '" + std::string(name) + "' value " + std::to_string(v[0]) + " is outside [" +
-                         std::to_string(kKeys[k].lo) + ", " + std::to_string(kKeys[k].hi) + "]",
-                     off);
-    const bool integral = name == "gear" || name == "meta";
-    if (integral && v[0] != std::floor(v[0]))
-      return failure(
-          "action '" + std::string(name) + "' value " + std::to_string(v[0]) + " is not an integer", off);
-    switch (k) {
-      case 0:
-        a.throttle = v[0];
-        break;
-      case 1:
-        a.brake = v[0];
-        break;
-      case 2:
-        a.clutch = v[0];
-        break;
-      case 3:
-        a.gear = static_cast<int>(v[0]);
-        break;
-      case 4:
-        a.steering = v[0];
-        break;
-      case 5:
-        a.focus_deg = v[0];
-        break;
-      case 6:
-        a.meta = static_cast<int>(v[0]);
-        break;
-    }
+    setActionField(a, k, v[0]);
     return ScrParseStatus{};
   });
+}
+
+}  // namespace
+
+ScrParseStatus parseAction(std::string_view text, ScrAction& a) { return parseActionImpl(text, a, nullptr); }
+
+ScrParseStatus parseActionAsStock(std::string_view text, ScrAction& a, ScrActionCorrections& corrections) {
+  return parseActionImpl(text, a, &corrections);
+}
+
+bool ScrActionCorrections::any() const {
+  for (bool b : seen)
+    if (b) return true;
+  return false;
+}
+
+const char* toString(ScrActionCorrection kind) {
+  switch (kind) {
+    case ScrActionCorrection::AccelClamped:
+      return "accel outside [0, 1]: clamped";
+    case ScrActionCorrection::BrakeClamped:
+      return "brake outside [0, 1]: clamped";
+    case ScrActionCorrection::ClutchClamped:
+      return "clutch outside [0, 1]: clamped";
+    case ScrActionCorrection::SteerClamped:
+      return "steer outside [-1, 1]: clamped";
+    case ScrActionCorrection::GearClamped:
+      return "gear not an integer in [-1, 6]: clamped";
+    case ScrActionCorrection::FocusIgnored:
+      return "focus outside [-90, 90]: no focus reading";
+    case ScrActionCorrection::MetaIgnored:
+      return "meta neither 0 nor 1: taken as 0";
+    case ScrActionCorrection::UnknownKey:
+      return "unknown key: ignored";
+    case ScrActionCorrection::DuplicateKey:
+      return "duplicate key: the first value counts";
+  }
+  return "?";
 }
 
 std::array<double, kScrTrackSensors> defaultTrackSensorAngles() {
