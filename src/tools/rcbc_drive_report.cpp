@@ -70,8 +70,8 @@ struct Drive {
   double episode_return = 0.0;
   int episode_steps = 0;
   long long missing_ticks = 0;  // gaps in the recorded ticks (rosbag dropped states)
-  // Lap ticks whose applied steering is not the driver's answer to that tick's state (the
-  // answer came after the bridge's sync wait, or not at all): the drive depended on the load.
+  // Lap ticks whose applied steering is not the driver's answer to that tick's state (recorded,
+  // but it came after the bridge's sync wait): the drive depended on the load.
   int late_answers = 0;
   bool has_answers = false;  // the bag holds vehicle/command (drive_record.launch records it)
   std::string episode_end;   // "time limit", "off track", ..., "bag ended"
@@ -170,8 +170,8 @@ Drive readDrive(const std::string& name, const std::string& path, const Options&
     if (it != applied.end()) {
       d.steering.push_back(it->second);
       const auto answer = answers.find(it->first);
-      if (!answers.empty() && (answer == answers.end() || std::fabs(answer->second - it->second) > 1e-9))
-        ++d.late_answers;
+      // A tick whose answer is not in the bag is not counted: rosbag may have dropped it.
+      if (answer != answers.end() && std::fabs(answer->second - it->second) > 1e-9) ++d.late_answers;
     }
   }
   d.has_answers = !answers.empty();

@@ -1,7 +1,8 @@
 // rcbc_drive_report on driving bags written with the rosbag C++ API: a lap tick whose applied
 // steering is not the driver's answer to that tick's state (the answer came after the bridge's
 // wait, so the previous command was applied) is counted as a late answer, in drives.csv and as
-// a warning in report.md; a bag without the driver's commands has no count ("n/a").
+// a warning in report.md; a tick whose answer is missing from the bag is not counted (rosbag may
+// have dropped it), and a bag without the driver's commands has no count ("n/a").
 #include <gtest/gtest.h>
 #include <rcbc/VehicleCommand.h>
 #include <rcbc/VehicleState.h>
@@ -27,8 +28,10 @@ const fs::path kDir = fs::temp_directory_path() / ("rcbc_drive_report_late_" + s
 constexpr int kTicks = 300;
 constexpr int kLapTicks = 250;  // the state after them reports the lap time
 
-// A drive of kTicks ticks; the ticks in `late` got the previous tick's answer applied.
-void writeDrive(const fs::path& path, const std::set<int>& late, bool with_answers) {
+// A drive of kTicks ticks; the ticks in `late` got the previous tick's answer applied; the
+// answers of the ticks in `dropped` are missing from the bag (as when rosbag drops messages).
+void writeDrive(const fs::path& path, const std::set<int>& late, bool with_answers,
+                const std::set<int>& dropped = {}) {
   rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
   double previous_steering = 0.0;
   for (int k = 0; k < kTicks; ++k) {
@@ -39,7 +42,7 @@ void writeDrive(const fs::path& path, const std::set<int>& late, bool with_answe
     answer.header = s.header;
     answer.steering = 0.001 * (k % 100) - 0.05;
     answer.throttle = 0.7;
-    if (with_answers) bag.write("/vehicle/command", s.header.stamp, answer);
+    if (with_answers && !dropped.count(k)) bag.write("/vehicle/command", s.header.stamp, answer);
     rcbc::VehicleCommand applied = answer;
     if (late.count(k)) applied.steering = previous_steering;
     bag.write("/vehicle/applied_command", s.header.stamp, applied);
@@ -74,7 +77,7 @@ std::string drivesCsvValue(const fs::path& csv, const std::string& name, const s
 
 TEST(DriveReportLateAnswers, CountedInDrivesCsvAndReport) {
   fs::create_directories(kDir);
-  writeDrive(kDir / "late.bag", {10, 11, 120}, true);
+  writeDrive(kDir / "late.bag", {10, 11, 120}, true, {200, 201});  // not counted: no answer to compare
   writeDrive(kDir / "on_time.bag", {}, true);
   writeDrive(kDir / "unknown.bag", {10}, false);
   const fs::path out = kDir / "report";
