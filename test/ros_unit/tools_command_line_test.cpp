@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -90,6 +91,18 @@ TEST(ToolsCommandLine, UnknownOptionsAndMissingArgumentsAreRefused) {
   r = runTool("rcbc_experiment", {(kDir / "missing.yaml").string()});
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_TRUE(contains(r.output, "missing.yaml")) << r.output;
+}
+
+TEST(ToolsCommandLine, ExperimentOutputThatCannotBeWrittenIsRefusedBeforeAnyRun) {
+  fs::create_directories(kDir);
+  const fs::path file = kDir / "a_file";
+  std::ofstream(file) << "not a directory\n";
+  const ToolRun r = runTool("rcbc_experiment", {kExperiment, "--output", (file / "results").string()});
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_TRUE(
+      contains(r.output, "--output " + (file / "results").string() + ": cannot create it: Not a directory"))
+      << r.output;
+  EXPECT_FALSE(contains(r.output, "seed")) << "a run started:\n" << r.output;
 }
 
 TEST(ToolsCommandLine, ValidNumbersAreTaken) {
