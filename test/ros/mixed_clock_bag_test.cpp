@@ -34,41 +34,53 @@ rcbc::VehicleCommand command(const std_msgs::Header& header) {
   return c;
 }
 
+// Records the bag once for all tests; "" when that worked, else what went wrong. (Not in
+// SetUpTestSuite: gtest reports the tests of a suite whose set-up failed as skipped.)
+std::string recordBag(const fs::path& bag) {
+  fs::create_directories(kDir);
+  ros::NodeHandle nh;
+  ros::Publisher state_pub = nh.advertise<rcbc::VehicleState>("vehicle/state", 1000);
+  ros::Publisher command_pub = nh.advertise<rcbc::VehicleCommand>("vehicle/command", 1000);
+  ros::Publisher good_state_pub = nh.advertise<rcbc::VehicleState>("good/state", 1000);
+  ros::Publisher good_command_pub = nh.advertise<rcbc::VehicleCommand>("good/command", 1000);
+  NodeProcess recorder("rosbag",
+                       {"record", "-O", bag.string(), "vehicle/state", "vehicle/command", "good/state",
+                        "good/command", "__name:=mixed_clock_recorder"},
+                       (kDir / "recorder.log").string());
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(60);
+  while (ros::WallTime::now() < until &&
+         (state_pub.getNumSubscribers() == 0 || command_pub.getNumSubscribers() == 0 ||
+          good_state_pub.getNumSubscribers() == 0 || good_command_pub.getNumSubscribers() == 0))
+    ros::WallDuration(0.05).sleep();
+  if (command_pub.getNumSubscribers() == 0 || good_command_pub.getNumSubscribers() == 0)
+    return "rosbag record did not subscribe within 60 s:\n" + recorder.output();
+  ros::WallDuration(0.5).sleep();
+  for (int k = 0; k < kTicks; ++k) {
+    const rcbc::VehicleState s = state(k);
+    state_pub.publish(s);
+    good_state_pub.publish(s);
+    ros::WallDuration(0.004).sleep();  // the driver's answer, a few ms later
+    std_msgs::Header wall = s.header;
+    wall.stamp = ros::Time::now();  // wall-clock time: this node does not use /clock
+    command_pub.publish(command(wall));
+    good_command_pub.publish(command(s.header));
+    ros::WallDuration(0.046).sleep();
+  }
+  ros::WallDuration(1.0).sleep();
+  recorder.signalGroup(SIGINT);
+  if (!recorder.waitExit(30)) return "rosbag record did not stop on SIGINT:\n" + recorder.output();
+  // The recorder renames BAG.active to BAG once it has closed it, possibly after its wrapper ended.
+  const ros::WallTime closed_by = ros::WallTime::now() + ros::WallDuration(20);
+  while (!fs::exists(bag) && ros::WallTime::now() < closed_by) ros::WallDuration(0.05).sleep();
+  if (!fs::exists(bag)) return "no " + bag.string() + " after the recorder stopped:\n" + recorder.output();
+  return "";
+}
+
 class MixedClockBag : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    fs::create_directories(kDir);
-    ros::NodeHandle nh;
-    ros::Publisher state_pub = nh.advertise<rcbc::VehicleState>("vehicle/state", 1000);
-    ros::Publisher command_pub = nh.advertise<rcbc::VehicleCommand>("vehicle/command", 1000);
-    ros::Publisher good_state_pub = nh.advertise<rcbc::VehicleState>("good/state", 1000);
-    ros::Publisher good_command_pub = nh.advertise<rcbc::VehicleCommand>("good/command", 1000);
-    NodeProcess recorder("rosbag",
-                         {"record", "-O", bag_.string(), "vehicle/state", "vehicle/command", "good/state",
-                          "good/command", "__name:=mixed_clock_recorder"},
-                         (kDir / "recorder.log").string());
-    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(30);
-    while (ros::WallTime::now() < until &&
-           (state_pub.getNumSubscribers() == 0 || command_pub.getNumSubscribers() == 0 ||
-            good_state_pub.getNumSubscribers() == 0 || good_command_pub.getNumSubscribers() == 0))
-      ros::WallDuration(0.05).sleep();
-    ASSERT_GT(command_pub.getNumSubscribers(), 0u) << recorder.output();
-    ros::WallDuration(0.5).sleep();
-    for (int k = 0; k < kTicks; ++k) {
-      const rcbc::VehicleState s = state(k);
-      state_pub.publish(s);
-      good_state_pub.publish(s);
-      ros::WallDuration(0.004).sleep();  // the driver's answer, a few ms later
-      std_msgs::Header wall = s.header;
-      wall.stamp = ros::Time::now();  // wall-clock time: this node does not use /clock
-      command_pub.publish(command(wall));
-      good_command_pub.publish(command(s.header));
-      ros::WallDuration(0.046).sleep();
-    }
-    ros::WallDuration(1.0).sleep();
-    recorder.signalGroup(SIGINT);
-    ASSERT_TRUE(recorder.waitExit(20)) << recorder.output();
-    ASSERT_TRUE(fs::exists(bag_)) << recorder.output();
+  void SetUp() override {
+    static const std::string error = recordBag(bag_);
+    ASSERT_EQ(error, "");
   }
   static void TearDownTestSuite() { fs::remove_all(kDir); }
 
