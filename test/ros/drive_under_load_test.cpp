@@ -105,10 +105,11 @@ TEST(DriveUnderLoad, SameLapTimeWithTheCpuBusy) {
   const Drive quiet = drive("quiet", "10");
   ASSERT_GT(quiet.lap_time, 100.0) << quiet.output;  // the fixture laps in ~126.6 s
 
-  // More busy processes than cores, at the drive's own priority, for the whole second drive.
+  // A busy process per core, at the drive's own priority, for the whole second drive (twice as
+  // many also starved the rostests that scripts/test runs alongside).
   std::vector<std::unique_ptr<NodeProcess>> burners;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  for (unsigned i = 0; i < 2 * cores; ++i)
+  for (unsigned i = 0; i < cores; ++i)
     burners.push_back(
         std::make_unique<NodeProcess>("sh", std::vector<std::string>{"-c", "while :; do :; done"},
                                       (kDir / ("burner" + std::to_string(i) + ".log")).string()));
