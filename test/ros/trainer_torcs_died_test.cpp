@@ -18,13 +18,7 @@
 
 namespace fs = std::filesystem;
 
-// DISABLED until TorcsEnv notices a TORCS death during reset: passed 4 of 4 runs alone, failed 2 of
-// 2 inside scripts/test, both times with "FATAL ... TorcsEnv: expected the first state from
-// 127.0.0.1:3961 after the handshake, got timeout" 10 s after the kill and no death message from
-// the env: a kill that lands in TorcsEnv::reset (the handshake and first-state wait, which do not
-// check the process) ends the training instead of relaunching TORCS. Run it with
-// --gtest_also_run_disabled_tests.
-TEST(TrainerTorcsDied, DISABLED_DeathIsReportedOnRosoutAndTrainingGoesOn) {
+TEST(TrainerTorcsDied, DeathIsReportedOnRosoutAndTrainingGoesOn) {
   ros::NodeHandle nh;
   TrainerStatusRecorder statuses(nh);
   std::mutex m;
