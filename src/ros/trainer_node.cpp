@@ -501,12 +501,11 @@ void TrainerNode::logProgress(const rcbc::rl::IterationStats& s, double seconds_
   for (std::size_t k = 0; k < lambdas.size(); ++k)
     per_alpha += " " + formatNumber(config_.rcbc.alpha_samples[k], 3) + ":" + formatNumber(lambdas[k], 3);
   ROS_INFO(
-      "trainer: it %d%s | steps %lld | %s | %s %s | constraint %s | alpha %s%s | %.0f steps/s | "
+      "trainer: it %d%s | steps %lld | %s | lambda %s | mu %s | constraint %s | alpha %s%s | %.0f steps/s | "
       "%s "
       "left",
       s.iteration, of.c_str(), s.env_steps, last_return_.text(s.iteration).c_str(),
-      config_.algorithm == "constrain2" ? "mu" : "lambda",
-      formatNumber(config_.algorithm == "constrain2" ? s.mu : s.lambda, 4).c_str(), formatNumber(s.constraint, 4).c_str(),
+      formatNumber(s.lambda, 4).c_str(), formatNumber(s.mu, 4).c_str(), formatNumber(s.constraint, 4).c_str(),
       formatNumber(s.alpha, 3).c_str(), per_alpha.c_str(), s.steps_per_second,
       params_.iterations ? duration(left).c_str() : "unlimited, Ctrl-C to stop,");
 }

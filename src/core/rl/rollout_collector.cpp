@@ -299,9 +299,6 @@ void RolloutCollector::save(nn::Checkpoint& checkpoint, const std::string& prefi
     saveRng(checkpoint, p + "policy_rng", slot->policy_rng);
     saveRng(checkpoint, p + "alpha_rng", slot->alpha_rng);
     checkpoint.setMeta(p + "episodes_started", std::to_string(slot->episodes_started));
-    // An episode in progress is abandoned on load; where every env is between episodes, the
-    // resumed run is exactly the uninterrupted one.
-    checkpoint.setMeta(p + "episode_in_progress", slot->need_reset ? "false" : "true");
   }
 }
 
