@@ -26,15 +26,18 @@
   <arg name="run_name" default="" doc="file name stem of checkpoints and log; empty: algorithm_env"/>
   <arg name="checkpoint_every" default="" doc="iterations between checkpoints (0: only at the end); empty: the config's"/>
   <arg name="init_checkpoint" default="" doc="start from this checkpoint: model correction (Eq. 7) or resume, see init_mode"/>
-  <arg name="init_mode" default="correct" doc="with init_checkpoint: correct (RCBC model correction, threshold alpha x Q_old) or resume (continue that run)"/>
+  <arg name="init_mode" default="correct" doc="with init_checkpoint: correct (RCBC model correction, threshold alpha x Q_old), resume (continue that run) or start (this run's algorithm and threshold from that network, e.g. RCBC from a PPO policy)"/>
   <arg name="alpha_min" default="" doc="smallest alpha ~set_alpha accepts; empty: the config's"/>
   <arg name="alpha_max" default="" doc="largest alpha ~set_alpha accepts; empty: the config's"/>
+  <arg name="eval_every" default="" doc="iterations between deterministic evaluations; the best evaluated checkpoint is kept as RUN_best.ckpt (0: none); empty: the config's"/>
+  <arg name="params" default="" doc="a YAML file of trainer_node private parameters loaded over the config (e.g. trainer: {rcbc: {r_base: 129000}}); empty: none"/>
   <arg name="alpha_samples" default="" doc="alpha-conditioned RCBC: a YAML list of alphas, e.g. [0.2, 0.4, 0.6, 0.8, 1.0]; each episode draws one, the policy takes it as an input, each has its own multiplier against alpha x R_max (sets trainer/rcbc/alpha_samples and trainer/policy/alpha_conditioned true); empty: one fixed alpha"/>
 
   <!-- clear_params: this launch's configuration only; nothing an earlier launch on the same roscore
        set (a TORCS env_options/max_laps, an init_checkpoint, alpha_samples) carries over. -->
   <node pkg="rcbc" type="trainer_node" name="$(arg name)" output="screen" required="true" clear_params="true">
     <rosparam command="load" file="$(find rcbc)/config/train_$(arg config).yaml"/>
+    <rosparam if="$(eval params != '')" command="load" file="$(arg params)"/>
     <param name="package_dir" value="$(find rcbc)"/>
     <param name="checkpoint_dir" value="$(arg output)"/>
     <param name="log_dir" value="$(arg output)"/>
@@ -50,6 +53,7 @@
     <param if="$(eval command_topic != '')" name="command_topic" type="str" value="$(arg command_topic)"/>
     <param if="$(eval pairing_clock != '')" name="pairing_clock" type="str" value="$(arg pairing_clock)"/>
     <param if="$(eval run_name != '')" name="run_name" value="$(arg run_name)"/>
+    <param if="$(eval eval_every != '')" name="eval_every" type="int" value="$(arg eval_every)"/>
     <param if="$(eval checkpoint_every != '')" name="checkpoint_every" type="int" value="$(arg checkpoint_every)"/>
     <param if="$(eval alpha_min != '')" name="alpha_min" type="double" value="$(arg alpha_min)"/>
     <param if="$(eval alpha_max != '')" name="alpha_max" type="double" value="$(arg alpha_max)"/>

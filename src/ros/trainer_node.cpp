@@ -20,8 +20,8 @@
 #include "rcbc/common/number_format.h"
 #include "rcbc/common/writable_directory.h"
 #include "rcbc/envs/env_factory.h"
-#include "rcbc/rl/algorithm.h"
 #include "rcbc/envs/torcs_env.h"
+#include "rcbc/rl/algorithm.h"
 #include "rcbc/rl/trainer_options.h"
 #include "rcbc/rl_io/iteration_csv.h"
 #include "rcbc/ros/private_parameters.h"
@@ -225,14 +225,19 @@ TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
   requireInRange(nh, "alpha_max", p.alpha_max, p.alpha_min, 1e6, "(and >= ~alpha_min)", kWhere);
   p.init_checkpoint = resolvePath(readParameter(nh, "init_checkpoint", p.init_checkpoint), p.package_dir);
   p.init_mode = readParameter(nh, "init_mode", p.init_mode);
-  if (p.init_mode != "correct" && p.init_mode != "resume")
+  if (p.init_mode != "correct" && p.init_mode != "resume" && p.init_mode != "start")
     throw std::invalid_argument("parameter " + nh.resolveName("init_mode") + " = '" + p.init_mode +
-                                "': use correct (model correction, Eq. 7) or resume (continue the same run)");
+                                "': use correct (model correction, Eq. 7), resume (continue the same run) or "
+                                "start (this run's objective from that network)");
   p.num_workers = readParameter(nh, "num_workers", p.num_workers);
   if (p.num_workers < 1 || p.num_workers > kMaxWorkers)
     throw std::invalid_argument("parameter " + nh.resolveName("num_workers") + " = " +
                                 std::to_string(p.num_workers) + ": use 1 .. " + std::to_string(kMaxWorkers) +
                                 " (envs collecting in parallel, one thread each)");
+  readInRange(nh, "eval_every", p.eval_every, 0, 1e9, "iterations (0: no evaluation)", kWhere);
+  readInRange(nh, "eval_episodes", p.eval_episodes, 1, 1000, "episodes per alpha", kWhere);
+  p.eval_alphas = readParameter(nh, "eval_alphas", p.eval_alphas);
+  for (double a : p.eval_alphas) requireInRange(nh, "eval_alphas", a, 0.0, 1e6, "(each alpha)", kWhere);
   return p;
 }
 
@@ -280,6 +285,8 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
             "use ~init_mode resume to continue a " +
             config_.algorithm + " run");
       config_.rcbc.correction_checkpoint = params_.init_checkpoint;
+    } else if (params_.init_mode == "start") {
+      config_.start_checkpoint = params_.init_checkpoint;
     }
   }
   if (params_.run_name.empty()) params_.run_name = config_.algorithm + "_" + params_.env;
@@ -317,6 +324,8 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     trainer_->load(params_.init_checkpoint);
     ROS_INFO("trainer: resumed from %s at iteration %d", params_.init_checkpoint.c_str(),
              trainer_->iteration());
+  } else if (params_.init_mode == "start") {
+    ROS_INFO("trainer: starting from the network in %s", params_.init_checkpoint.c_str());
   } else if (!params_.init_checkpoint.empty()) {
     ROS_INFO("trainer: correcting the model in %s (Eq. 7: threshold = alpha x Q_old)",
              params_.init_checkpoint.c_str());
@@ -334,6 +343,17 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
       throw std::runtime_error("cannot write the training log " + csv_path_ + " (~log_dir): " +
                                (errno ? std::strerror(errno) : "cannot open it for writing"));
     csv_ << rcbc::rl_io::iterationCsvHeader(env_->metricNames()) << "\n" << std::flush;
+  }
+  if (params_.eval_every > 0) {
+    if (params_.eval_alphas.empty())
+      params_.eval_alphas =
+          config_.rcbc.alpha_samples.empty() ? std::vector<double>{alpha_} : config_.rcbc.alpha_samples;
+    if (!params_.log_dir.empty()) {
+      const std::string path = (fs::path(params_.log_dir) / (params_.run_name + "_eval.csv")).string();
+      eval_csv_.open(path);
+      if (!eval_csv_) throw std::runtime_error("cannot write the evaluation log " + path + " (~log_dir)");
+      eval_csv_ << "iteration,env_steps,alpha,threshold,return,length,score,best\n" << std::flush;
+    }
   }
 
   status_pub_ = private_nh_.advertise<rcbc::TrainingStatus>("status", 10, true);
@@ -431,9 +451,10 @@ bool TrainerNode::setAlphaCallback(rcbc::SetAlpha::Request& req, rcbc::SetAlpha:
   alpha_pending_ = true;
   private_nh_.setParam("alpha", alpha_);
   res.success = true;
-  const std::string threshold = config_.rcbc.correction_checkpoint.empty()
-                                    ? "threshold " + formatNumber(alpha_ * config_.rcbc.r_max)
-                                    : "threshold alpha x Q_old";
+  const std::string threshold =
+      config_.rcbc.correction_checkpoint.empty()
+          ? "threshold " + formatNumber(rcbc::rl::rewardThreshold(config_.rcbc, alpha_))
+          : "threshold alpha x Q_old";
   res.message = "alpha " + formatNumber(old) + " -> " + formatNumber(alpha_) + " (" + threshold +
                 "), applied from the next iteration (the one in progress finishes with the old value)";
   ROS_INFO("trainer: set_alpha %s", res.message.c_str());
@@ -541,6 +562,38 @@ std::string TrainerNode::saveCheckpoint() {
   return path;
 }
 
+void TrainerNode::evaluateAndKeepBest() {
+  const rcbc::rl::EvaluationRound round =
+      rcbc::rl::evaluateTrainer(*trainer_, params_.eval_alphas, params_.eval_episodes,
+                                rcbc::deriveSeed(config_.seed, 9), config_.ppo.max_episode_steps);
+  last_evaluated_iteration_ = round.iteration;
+  const bool best = best_.offer(round);
+  for (std::size_t k = 0; k < round.alphas.size(); ++k) {
+    const rcbc::rl::EvaluationResult& r = round.results[k];
+    double length = 0.0;
+    for (int l : r.lengths) length += l;
+    if (eval_csv_.is_open())
+      eval_csv_ << round.iteration << "," << trainer_->envSteps() << "," << formatNumber(round.alphas[k])
+                << "," << formatNumber(round.thresholds[k]) << "," << formatNumber(round.returns[k]) << ","
+                << formatNumber(length / static_cast<double>(r.lengths.size())) << ","
+                << formatNumber(round.score) << "," << (best ? 1 : 0) << "\n";
+  }
+  eval_csv_ << std::flush;
+  if (!best) return;
+  const std::string path = (fs::path(params_.checkpoint_dir) / (params_.run_name + "_best.ckpt")).string();
+  try {
+    trainer_->save(path, {{"run_name", params_.run_name},
+                          {"source", "trainer_node"},
+                          {"best_iteration", std::to_string(round.iteration)},
+                          {"best_score", formatNumber(round.score)}});
+    ROS_INFO("trainer: evaluation at iteration %d: score %s, the best so far -> %s", round.iteration,
+             formatNumber(round.score).c_str(), path.c_str());
+  } catch (const std::exception& e) {
+    ROS_ERROR("trainer: the best checkpoint (iteration %d) was not saved: %s; training goes on",
+              round.iteration, e.what());
+  }
+}
+
 void TrainerNode::reportTorcsDeaths(int iteration) {
   std::vector<rcbc::envs::Env*> envs{env_.get()};
   for (auto& e : extra_envs_) envs.push_back(e.get());
@@ -572,7 +625,10 @@ int TrainerNode::run() {
     writeCsv(stats);
     logProgress(stats, total_seconds / done);
     reportTorcsDeaths(stats.iteration);
+    if (params_.eval_every > 0 && stats.iteration % params_.eval_every == 0) evaluateAndKeepBest();
   }
+  if (params_.eval_every > 0 && last_evaluated_iteration_ != trainer_->iteration() && !stop_requested_)
+    evaluateAndKeepBest();
   if (stop_requested_) ROS_INFO("trainer: stop requested; saving after iteration %d", trainer_->iteration());
   if (last_saved_iteration_ != trainer_->iteration() && saveCheckpoint().empty()) {
     spinner.stop();

@@ -328,7 +328,7 @@ class ExperimentRunner {
       }
       for (const auto& [alpha, e] : frontier) {
         frontier_ << run.method->name << "," << run.variant->name << "," << run.seed << ","
-                  << csvNumber(alpha) << "," << csvNumber(alpha * config.rcbc.r_max) << ","
+                  << csvNumber(alpha) << "," << csvNumber(rcbc::rl::rewardThreshold(config.rcbc, alpha)) << ","
                   << csvNumber(e.meanReturn());
         writeMetricMeans(frontier_, e, metric_names.size());
         writePath(frontier_, e, *eval_env);

@@ -152,16 +152,22 @@ class ActorCritic {
   // alpha the policy was saved with (the trained threshold of a fixed-alpha policy).
   static ActorCritic loadFile(const std::string& path) { return load(nn::Checkpoint::load(path)); }
 
+  // Takes `source`'s weights, log-std and observation normaliser (starting a run from another's
+  // network). Same spaces, hidden sizes and activation, else std::invalid_argument naming what
+  // differs. A source without the alpha input may start an alpha-conditioned network: the alpha
+  // column gets zero weights, so the copy acts exactly as the source at every alpha.
+  void copyNetworkFrom(const ActorCritic& source);
+
   // Same network with the other Scalar (e.g. float -> double for gradient checks).
   template <typename Other>
   ActorCritic<Other> cast() const;
 
  private:
   // The terms of lossAndGradient(), each adding its loss to `total` and its gradient to `grad`.
-  void addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad, LossReport& report,
-                      double& total) const;
-  void addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad, LossReport& report,
-                    double& total) const;
+  void addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad,
+                      LossReport& report, double& total) const;
+  void addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad,
+                    LossReport& report, double& total) const;
   void addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, LossReport& report, double& total) const;
   // Actor outputs for `inputs` (into cache) and log pi(actions) under log_std; returns the outputs.
   const Mat& actorLogProbs(const Eigen::Ref<const Mat>& inputs, const Eigen::Ref<const Mat>& actions,

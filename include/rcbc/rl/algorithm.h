@@ -58,6 +58,8 @@ class Algorithm : public UpdateTerms {
   virtual std::vector<double> lambdaPerAlpha() const { return {}; }
   // Trains one alpha-conditioned policy over rcbc.alpha_samples (the trainer refuses the list otherwise).
   virtual bool trainsAlphaConditioned() const { return false; }
+  // Whether the method asks for a return of at least R_hat (RCBC) rather than the most return.
+  virtual bool constrainsReturn() const { return false; }
   // The multiplier table (RCBC's lambda, Constrain2's mu), or null.
   virtual const LagrangeMultiplier* multiplier() const { return nullptr; }
   // The algorithm's own checkpoint sections.

@@ -65,6 +65,7 @@ class RcbcAlgorithm : public Algorithm {
   double lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const override;
   std::vector<double> lambdaPerAlpha() const override { return multiplier_->valuePerAlpha(); }
   bool trainsAlphaConditioned() const override { return !config_.alpha_samples.empty(); }
+  bool constrainsReturn() const override { return true; }
   const LagrangeMultiplier* multiplier() const override { return multiplier_->lagrange(); }
   void save(nn::Checkpoint& checkpoint) const override { multiplier_->save(checkpoint); }
   void load(const nn::Checkpoint& checkpoint) override { multiplier_->load(checkpoint); }

@@ -15,11 +15,13 @@ struct ConstraintReport {
   double constraint = std::numeric_limits<double>::quiet_NaN();  // unnormalised; NaN: no estimate
   double threshold = 0.0;               // R_hat (the mean when it differs per pair or episode)
   std::vector<double> pair_constraint;  // per stored pair; NaN: no estimate for it
-  // Per Rollout::episodes entry (alpha-conditioned: against its own threshold), else empty.
+  // Alpha-conditioned: one constraint per episode (or per alpha of a deterministic estimate),
+  // against its own threshold, with the alpha it ran at; else empty.
   std::vector<double> episode_constraint;
+  std::vector<double> episode_alpha;
 };
 
-// The estimators: pure functions of a rollout. threshold = alpha * r_max where it is fixed.
+// The estimators: pure functions of a rollout. threshold = rewardThreshold(alpha) where it is fixed.
 // Mean return of the finished episodes (undiscounted, or discounted from the reset); each pair of
 // a finished episode gets G(episode) - R_hat.
 ConstraintReport episodeReturnConstraint(const Rollout& rollout, double threshold, bool discounted);
@@ -32,10 +34,14 @@ ConstraintReport correctionQConstraint(const Rollout& rollout, double alpha);
 // Model correction at the episode's first pair: C = G_gamma(episode) - alpha * V_old(s0);
 // `threshold` is reported when no episode finished.
 ConstraintReport correctionStartValueConstraint(const Rollout& rollout, double alpha, double threshold);
-// Alpha-conditioned training: each episode against its own threshold alpha_e * r_max (also per
-// pair); `threshold` is reported when no episode finished.
-ConstraintReport episodeAlphaConstraint(const Rollout& rollout, double r_max, double threshold,
+// Alpha-conditioned training: each episode against its own threshold rewardThreshold(config,
+// alpha_e) (also per pair); `threshold` is reported when no episode finished.
+ConstraintReport episodeAlphaConstraint(const Rollout& rollout, const RcbcConfig& config, double threshold,
                                         bool discounted);
+// Alpha-conditioned, deterministic: each alpha_samples entry's deterministic return against its
+// own threshold (Rollout::estimate_alpha_returns; no constraint between estimates).
+ConstraintReport deterministicAlphaConstraint(const Rollout& rollout, const RcbcConfig& config,
+                                              double threshold);
 
 // An estimator bound to its configuration: (rollout, the run's alpha) -> report.
 using ConstraintEstimator = std::function<ConstraintReport(const Rollout& rollout, double alpha)>;

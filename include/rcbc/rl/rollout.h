@@ -39,6 +39,8 @@ struct Rollout {
   // Deterministic-return estimate run after the collection (RCBC); NaN when none ran.
   long long estimate_steps = 0;
   double estimate_return = std::numeric_limits<double>::quiet_NaN();
+  // Alpha-conditioned: the estimate at each alpha_samples entry, in list order (empty when none ran).
+  std::vector<double> estimate_alpha_returns;
   const ObservationStates* observation_states = nullptr;  // every observation visited so far
   int size() const { return buffer.size; }
 };

@@ -53,7 +53,11 @@ class Trainer {
   // Effective from the next update (trainer_node's set_alpha calls this between iterations).
   void setAlpha(double alpha);
   double alpha() const;
-  double threshold() const;  // alpha * r_max
+  double threshold() const;  // rewardThreshold(rcbc, alpha)
+  // What checkpoint selection counts a return at `alpha` up to: R_hat for a method with a reward
+  // threshold (RCBC), +inf for the others (checkpoint_selection.h).
+  double evaluationThreshold(double alpha) const;
+  envs::Env& env() { return env_; }  // env 0, the training env
 
   const TrainerConfig& config() const { return config_; }
   Policy& policy() { return policy_; }
@@ -82,6 +86,7 @@ class Trainer {
   void load(const std::string& path);
 
  private:
+  void startFromCheckpoint(const std::string& path);  // config_.start_checkpoint
   envs::Env& env_;
   TrainerConfig config_;
   Policy policy_;

@@ -48,8 +48,11 @@ struct PpoConfig {
 };
 
 struct RcbcConfig {
-  double alpha = 0.8;    // R_hat = alpha * r_max (or alpha * Q_old when correcting)
+  double alpha = 0.8;    // R_hat = r_base + alpha * (r_max - r_base) (or alpha * Q_old when correcting)
   double r_max = 100.0;  // largest achievable undiscounted episode return
+  // The return alpha = 0 asks for. 0 is the paper's R_hat = alpha * r_max (bit-identical);
+  // the demonstration's own return makes alpha measure the step from its driving to r_max.
+  double r_base = 0.0;
   ConstraintEstimate estimate = ConstraintEstimate::EpisodeReturn;
   // DeterministicReturn: deterministic episodes per estimate, and iterations between estimates.
   int estimate_episodes = 1;
@@ -79,7 +82,8 @@ struct RcbcConfig {
   // each training episode draws its alpha uniformly from this list, the policy input carries
   // it, and each entry has its own lambda (global: multiplier state k <-> alpha_samples[k];
   // tabular: state k * cells + s), updated from the episodes run with that alpha against its
-  // own threshold alpha_k * r_max (with rcbc.estimate episode_return or
+  // own threshold rewardThreshold(alpha_k) (with rcbc.estimate episode_return, deterministic_return: one
+  // deterministic estimate per entry every estimate_every iterations, or
   // discounted_episode_return). BC pairs get a random entry's alpha and weight. One network
   // then covers every listed threshold and setAlpha() (deployment, evaluation) switches between
   // them at once. Global or tabular multiplier, no correction.
@@ -107,6 +111,11 @@ struct Constrain2Config {
   int bc_minibatch_size = 64;
 };
 
+// R_hat at alpha: r_base + alpha * (r_max - r_base), alpha * r_max when r_base = 0.
+inline double rewardThreshold(const RcbcConfig& rcbc, double alpha) {
+  return rcbc.r_base + alpha * (rcbc.r_max - rcbc.r_base);
+}
+
 struct TrainerConfig {
   // A name in AlgorithmRegistry: "ppo", "ppo_rs", "ppo_gail", "rcbc", "constrain2", or one added.
   std::string algorithm = "ppo";
@@ -118,6 +127,10 @@ struct TrainerConfig {
   Constrain2Config constrain2;
   // PpoRs: added to the env reward for learning (never to reported returns).
   std::function<double(const envs::Step&)> reward_shaping;
+  // Non-empty: the policy and critic start from this checkpoint's network and normaliser (any
+  // algorithm; its own objective and threshold). A checkpoint without an alpha input starts an
+  // alpha-conditioned policy with zero weights on alpha: at first it acts the same at every alpha.
+  std::string start_checkpoint;
 };
 
 // The reward constraint (threshold, constraint) is reported for every algorithm, from

@@ -16,10 +16,11 @@ template <typename T>
 T readParameter(const ros::NodeHandle& nh, const std::string& name, const T& fallback) {
   T value = fallback;
   if (nh.hasParam(name) && !nh.getParam(name, value)) {
-    const char* expected = std::is_same_v<T, bool>     ? "a boolean"
-                           : std::is_same_v<T, int>    ? "an integer"
-                           : std::is_same_v<T, double> ? "a number"
-                                                       : "a string";
+    const char* expected = std::is_same_v<T, bool>                  ? "a boolean"
+                           : std::is_same_v<T, int>                 ? "an integer"
+                           : std::is_same_v<T, double>              ? "a number"
+                           : std::is_same_v<T, std::vector<double>> ? "a list of numbers"
+                                                                    : "a string";
     throw std::invalid_argument("parameter " + nh.resolveName(name) + " has the wrong type (expected " +
                                 expected + ")");
   }

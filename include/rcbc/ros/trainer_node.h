@@ -28,6 +28,7 @@
 
 #include "rcbc/data/demonstration_dataset.h"
 #include "rcbc/envs/env.h"
+#include "rcbc/rl/checkpoint_selection.h"
 #include "rcbc/rl/trainer.h"
 
 namespace rcbc_ros {
@@ -53,8 +54,11 @@ struct TrainerNodeParameters {
   double alpha_min = 0.0;             // ~alpha_min
   double alpha_max = 1.0;             // ~alpha_max
   std::string init_checkpoint;        // ~init_checkpoint: start from this model
-  std::string init_mode = "correct";  // ~init_mode: correct (Eq. 7, rcbc) | resume
+  std::string init_mode = "correct";  // ~init_mode: correct (Eq. 7, rcbc) | resume | start
   int num_workers = 1;                // ~num_workers: envs collecting in parallel (torcs: ports base + i)
+  int eval_every = 0;                 // ~eval_every: iterations between deterministic evaluations (0: none)
+  int eval_episodes = 1;              // ~eval_episodes: per evaluated alpha
+  std::vector<double> eval_alphas;    // ~eval_alphas: empty: alpha_samples (conditioned) or the run's alpha
 };
 
 // Reads the private parameters of `nh` (a "~" NodeHandle). Throws std::invalid_argument naming
@@ -112,6 +116,8 @@ class TrainerNode {
   // the previous checkpoint is kept and training goes on).
   std::string saveCheckpoint();
   void reportTorcsDeaths(int iteration);  // TORCS deaths the envs survived, on /rosout
+  // Deterministic evaluation; a new best (checkpoint_selection.h) is saved as <run>_best.ckpt.
+  void evaluateAndKeepBest();
 
   ros::NodeHandle nh_, private_nh_;
   TrainerNodeParameters params_;
@@ -131,6 +137,9 @@ class TrainerNode {
   LastEpisodeReturn last_return_;
   int torcs_failures_reported_ = 0;
   int last_iteration_ = 0;  // iteration at which run() stops (0: none)
+  std::ofstream eval_csv_;  // <run>_eval.csv
+  rcbc::rl::BestCheckpointRule best_;
+  int last_evaluated_iteration_ = -1;
 
   std::mutex mutex_;            // guards the fields below (service thread <-> training thread)
   double alpha_ = 0.0;          // alpha in force or requested (what ~set_alpha reports as previous)

@@ -180,8 +180,8 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
 
 // Clipped surrogate (weighted per pair) and entropy bonus: gradients of the actor and log-std.
 template <typename Scalar>
-void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad,
-                                         LossReport& report, double& total) const {
+void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients,
+                                         Vec& grad, LossReport& report, double& total) const {
   const PpoBatch<Scalar>* ppo = &batch;
   Eigen::Map<Vec> g_log_std(grad.data() + actor_.numParameters(), discrete() ? 0 : action_space_.size);
   const auto log_std = logStd();
@@ -233,8 +233,8 @@ void ActorCritic<Scalar>::addPolicyTerms(const PpoBatch<Scalar>& batch, const Lo
 
 // Value loss: the critic's gradient.
 template <typename Scalar>
-void ActorCritic<Scalar>::addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad,
-                                       LossReport& report, double& total) const {
+void ActorCritic<Scalar>::addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients,
+                                       Vec& grad, LossReport& report, double& total) const {
   const PpoBatch<Scalar>* ppo = &batch;
   const int n = ppo->size();
   const Scalar* params = parameters_.data();
@@ -391,6 +391,36 @@ ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const st
   out.config_.observation_clip = out.normalizer_.clip();
   out.alpha_ = cp.metaDouble(prefix + "alpha");
   return out;
+}
+
+template <typename Scalar>
+void ActorCritic<Scalar>::copyNetworkFrom(const ActorCritic& source) {
+  auto refuse = [](const std::string& what) {
+    throw std::invalid_argument("ActorCritic::copyNetworkFrom: the source network has another " + what);
+  };
+  if (!source.action_space_.sameAs(action_space_)) refuse("action space");
+  if (source.observationSize() != observationSize()) refuse("observation size");
+  if (source.config_.hidden_sizes != config_.hidden_sizes) refuse("hidden_sizes");
+  if (source.config_.activation != config_.activation) refuse("activation");
+  if (source.config_.alpha_conditioned && !config_.alpha_conditioned) refuse("input (it takes alpha)");
+  const int hidden = config_.hidden_sizes.empty() ? actor_.outputSize() : config_.hidden_sizes.front();
+  // W_0 is hidden x input, column-major: the alpha input is one more column after the observation's.
+  const int added = inputSize() - source.inputSize();
+  auto copyMlp = [&](const nn::Mlp<Scalar>& from, int from_offset, int to_offset) {
+    const int first = observationSize() * hidden;
+    parameters_.segment(to_offset, first) = source.parameters_.segment(from_offset, first);
+    parameters_.segment(to_offset + first, added * hidden).setZero();
+    const int rest = from.numParameters() - first;
+    parameters_.segment(to_offset + first + added * hidden, rest) =
+        source.parameters_.segment(from_offset + first, rest);
+  };
+  copyMlp(source.actor_, 0, 0);
+  const int log_std_size = critic_offset_ - actor_.numParameters();
+  parameters_.segment(actor_.numParameters(), log_std_size) =
+      source.parameters_.segment(source.actor_.numParameters(), log_std_size);
+  copyMlp(source.critic_, source.critic_offset_, critic_offset_);
+  normalizer_ = source.normalizer_;
+  config_.observation_clip = source.config_.observation_clip;
 }
 
 template class ActorCritic<float>;

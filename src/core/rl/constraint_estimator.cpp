@@ -107,21 +107,23 @@ ConstraintReport correctionStartValueConstraint(const Rollout& rollout, double a
   return report;
 }
 
-ConstraintReport episodeAlphaConstraint(const Rollout& rollout, double r_max, double threshold,
+ConstraintReport episodeAlphaConstraint(const Rollout& rollout, const RcbcConfig& config, double threshold,
                                         bool discounted) {
   ConstraintReport report = emptyReport(rollout, threshold);
   double c_sum = 0.0, threshold_sum = 0.0;
   for (const FinishedEpisode& e : rollout.episodes) {
-    const double r_hat = e.alpha * r_max;  // the episode's own threshold
+    const double r_hat = rewardThreshold(config, e.alpha);  // the episode's own threshold
     const double g = discounted ? e.discounted_return : e.env_return;
     report.episode_constraint.push_back(g - r_hat);
+    report.episode_alpha.push_back(e.alpha);
     c_sum += g - r_hat;
     threshold_sum += r_hat;
   }
   const auto by_id = returnById(rollout, discounted);
   for (int t = 0; t < rollout.size(); ++t) {
     const auto it = by_id.find(rollout.buffer.episode_ids[t]);
-    if (it != by_id.end()) report.pair_constraint[t] = it->second - rollout.pair_alpha[t] * r_max;
+    if (it != by_id.end())
+      report.pair_constraint[t] = it->second - rewardThreshold(config, rollout.pair_alpha[t]);
   }
   if (!rollout.episodes.empty()) {
     report.constraint = c_sum / rollout.episodes.size();
@@ -130,35 +132,59 @@ ConstraintReport episodeAlphaConstraint(const Rollout& rollout, double r_max, do
   return report;
 }
 
+ConstraintReport deterministicAlphaConstraint(const Rollout& rollout, const RcbcConfig& config,
+                                              double threshold) {
+  ConstraintReport report = emptyReport(rollout, threshold);
+  const std::vector<double>& returns = rollout.estimate_alpha_returns;
+  if (returns.empty()) return report;
+  double c_sum = 0.0, threshold_sum = 0.0;
+  for (std::size_t k = 0; k < returns.size(); ++k) {
+    const double r_hat = rewardThreshold(config, config.alpha_samples[k]);
+    report.episode_constraint.push_back(returns[k] - r_hat);
+    report.episode_alpha.push_back(config.alpha_samples[k]);
+    c_sum += returns[k] - r_hat;
+    threshold_sum += r_hat;
+  }
+  report.constraint = c_sum / static_cast<double>(returns.size());
+  report.threshold = threshold_sum / static_cast<double>(returns.size());
+  return report;
+}
+
 ConstraintEstimator makeConstraintEstimator(const RcbcConfig& config, bool correcting) {
-  const double r_max = config.r_max;
   const bool discounted = config.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
+  if (!config.alpha_samples.empty() && config.estimate == ConstraintEstimate::DeterministicReturn) {
+    return [config](const Rollout& r, double alpha) {
+      return deterministicAlphaConstraint(r, config, rewardThreshold(config, alpha));
+    };
+  }
   if (!config.alpha_samples.empty()) {
-    return [r_max, discounted](const Rollout& r, double alpha) {
-      return episodeAlphaConstraint(r, r_max, alpha * r_max, discounted);
+    return [config, discounted](const Rollout& r, double alpha) {
+      return episodeAlphaConstraint(r, config, rewardThreshold(config, alpha), discounted);
     };
   }
   if (correcting && discounted) {
-    return [r_max](const Rollout& r, double alpha) {
-      return correctionStartValueConstraint(r, alpha, alpha * r_max);
+    return [config](const Rollout& r, double alpha) {
+      return correctionStartValueConstraint(r, alpha, rewardThreshold(config, alpha));
     };
   }
   if (correcting) return correctionQConstraint;
   if (config.estimate == ConstraintEstimate::DeterministicReturn) {
-    return
-        [r_max](const Rollout& r, double alpha) { return deterministicReturnConstraint(r, alpha * r_max); };
+    return [config](const Rollout& r, double alpha) {
+      return deterministicReturnConstraint(r, rewardThreshold(config, alpha));
+    };
   }
   return makeReportingEstimator(config);
 }
 
 ConstraintEstimator makeReportingEstimator(const RcbcConfig& config) {
-  const double r_max = config.r_max;
   if (config.estimate == ConstraintEstimate::CriticQ) {
-    return [r_max](const Rollout& r, double alpha) { return criticQConstraint(r, alpha * r_max); };
+    return [config](const Rollout& r, double alpha) {
+      return criticQConstraint(r, rewardThreshold(config, alpha));
+    };
   }
   const bool discounted = config.estimate == ConstraintEstimate::DiscountedEpisodeReturn;
-  return [r_max, discounted](const Rollout& r, double alpha) {
-    return episodeReturnConstraint(r, alpha * r_max, discounted);
+  return [config, discounted](const Rollout& r, double alpha) {
+    return episodeReturnConstraint(r, rewardThreshold(config, alpha), discounted);
   };
 }
 

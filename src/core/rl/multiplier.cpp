@@ -209,8 +209,8 @@ class AlphaBinnedMultiplier : public Multiplier {
         if (count[i] > 0) c_mean[i] /= count[i];
       }
     } else {
-      for (std::size_t e = 0; e < rollout.episodes.size(); ++e) {
-        const int k = nearest(rollout.episodes[e].alpha);
+      for (std::size_t e = 0; e < report.episode_constraint.size(); ++e) {
+        const int k = nearest(report.episode_alpha[e]);
         c_mean[k] += report.episode_constraint[e];
         ++count[k];
       }
@@ -261,7 +261,9 @@ class AlphaBinnedMultiplier : public Multiplier {
   double binValue(int k, int s) const {
     return cells_ > 1 && s < 0 ? table_.config().initial : table_.value(index(k, s));
   }
-  double binScale(int k) const { return constraintScale(config_, config_.alpha_samples[k] * config_.r_max); }
+  double binScale(int k) const {
+    return constraintScale(config_, rewardThreshold(config_, config_.alpha_samples[k]));
+  }
   int nearest(double alpha) const {
     int best = 0;
     for (int k = 1; k < static_cast<int>(config_.alpha_samples.size()); ++k) {

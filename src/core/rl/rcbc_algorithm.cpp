@@ -18,12 +18,10 @@ RcbcAlgorithm::RcbcAlgorithm(const AlgorithmContext& context)
         "rcbc.correction_checkpoint");
   }
   if (config_.estimate == ConstraintEstimate::DeterministicReturn &&
-      (config_.multiplier != MultiplierKind::Global || !config_.correction_checkpoint.empty() ||
-       !config_.alpha_samples.empty())) {
+      (config_.multiplier != MultiplierKind::Global || !config_.correction_checkpoint.empty())) {
     throw std::invalid_argument(
-        "Trainer: rcbc.estimate deterministic_return gives one global estimate: it needs rcbc.multiplier "
-        "global, no "
-        "rcbc.correction_checkpoint and no rcbc.alpha_samples");
+        "Trainer: rcbc.estimate deterministic_return gives one estimate per alpha: it needs rcbc.multiplier "
+        "global and no rcbc.correction_checkpoint");
   }
   if (!config_.correction_checkpoint.empty()) startFromCorrectionCheckpoint();
   if (!config_.alpha_samples.empty()) {
@@ -89,12 +87,29 @@ void RcbcAlgorithm::afterCollection(Rollout& rollout, IterationStats& stats) {
   if (config_.estimate != ConstraintEstimate::DeterministicReturn ||
       stats.iteration % config_.estimate_every != 0)
     return;
-  const EvaluationResult result = context_.evaluateOnTrainingEnv(
-      config_.estimate_episodes, deriveSeed(deriveSeed(context_.config.seed, 8), stats.iteration),
-      context_.config.ppo.max_episode_steps);
-  for (int length : result.lengths) rollout.estimate_steps += length;
-  rollout.divergences += result.divergences;
-  rollout.estimate_return = result.meanReturn();
+  const std::uint64_t seed = deriveSeed(deriveSeed(context_.config.seed, 8), stats.iteration);
+  auto estimate = [&]() {
+    const EvaluationResult result = context_.evaluateOnTrainingEnv(config_.estimate_episodes, seed,
+                                                                   context_.config.ppo.max_episode_steps);
+    for (int length : result.lengths) rollout.estimate_steps += length;
+    rollout.divergences += result.divergences;
+    return result.meanReturn();
+  };
+  if (config_.alpha_samples.empty()) {
+    rollout.estimate_return = estimate();
+    return;
+  }
+  // One estimate per alpha (each alpha's lambda against its own threshold); the mean is reported.
+  Policy& policy = context_.policy;
+  const double run_alpha = policy.alpha();
+  double sum = 0.0;
+  for (double alpha : config_.alpha_samples) {
+    policy.setAlpha(alpha);
+    rollout.estimate_alpha_returns.push_back(estimate());
+    sum += rollout.estimate_alpha_returns.back();
+  }
+  policy.setAlpha(run_alpha);
+  rollout.estimate_return = sum / static_cast<double>(config_.alpha_samples.size());
 }
 
 // The multiplier moves once per iteration, before the policy update, so the update already uses it.

@@ -173,6 +173,7 @@ Rollout& RolloutCollector::collect(Policy& policy, double alpha, int steps, cons
   rollout_.divergences = 0;
   rollout_.estimate_steps = 0;
   rollout_.estimate_return = std::numeric_limits<double>::quiet_NaN();
+  rollout_.estimate_alpha_returns.clear();
   for (auto& slot : slots_) {
     rollout_.episodes.insert(rollout_.episodes.end(), slot->finished.begin(), slot->finished.end());
     for (std::size_t k = 0; k < metrics; ++k) rollout_.metric_sums[k] += slot->metric_sums[k];

@@ -63,6 +63,7 @@ Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& confi
   batch_rng_.seed(deriveSeed(config_.seed, 4));
   Rng init_rng(deriveSeed(config_.seed, 3));
   policy_ = Policy(env_.observationSpace(), env_.actionSpace(), config_.policy, init_rng);
+  if (!config_.start_checkpoint.empty()) startFromCheckpoint(config_.start_checkpoint);
   demonstrations_ = DemonstrationInputs(demonstrations, env_);
   const AlgorithmContext context{config_,
                                  policy_,
@@ -89,6 +90,18 @@ Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& confi
 
 Trainer::~Trainer() = default;
 
+void Trainer::startFromCheckpoint(const std::string& path) {
+  if (!config_.rcbc.correction_checkpoint.empty())
+    throw std::invalid_argument(
+        "Trainer: start_checkpoint and rcbc.correction_checkpoint both start the network: set one");
+  try {
+    policy_.copyNetworkFrom(Policy::load(nn::Checkpoint::load(path)));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("Trainer: start checkpoint '" + path + "' does not fit env " + env_.name() +
+                                " and this policy configuration: " + e.what());
+  }
+}
+
 void Trainer::setAlpha(double alpha) {
   if (!std::isfinite(alpha) || alpha < 0.0) {
     throw std::invalid_argument("Trainer::setAlpha: alpha must be finite and >= 0, got " +
@@ -98,7 +111,11 @@ void Trainer::setAlpha(double alpha) {
   policy_.setAlpha(alpha);
 }
 double Trainer::alpha() const { return alpha_; }
-double Trainer::threshold() const { return alpha_ * config_.rcbc.r_max; }
+double Trainer::threshold() const { return rewardThreshold(config_.rcbc, alpha_); }
+double Trainer::evaluationThreshold(double alpha) const {
+  return algorithm_->constrainsReturn() ? rewardThreshold(config_.rcbc, alpha)
+                                        : std::numeric_limits<double>::infinity();
+}
 int Trainer::numEnvs() const { return collector_->numEnvs(); }
 
 const LagrangeMultiplier& Trainer::multiplier() const {
@@ -174,6 +191,7 @@ void Trainer::save(const std::string& path, const std::map<std::string, std::str
   cp.setMeta("env", env_.name());
   cp.setMeta("alpha", alpha_);
   cp.setMeta("r_max", config_.rcbc.r_max);
+  cp.setMeta("r_base", config_.rcbc.r_base);
   cp.setMeta("threshold", threshold());
   cp.setMeta("alpha_conditioned", policy_.config().alpha_conditioned ? "true" : "false");
   cp.setMeta("multiplier_kind", toString(config_.rcbc.multiplier));

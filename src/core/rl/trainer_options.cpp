@@ -160,6 +160,7 @@ const std::map<std::string, Setter>& setters() {
     m["ppo.max_episode_steps"] = intField(RCBC_FIELD(int, ppo.max_episode_steps), 0, kMaxInt);
     m["rcbc.alpha"] = realField(RCBC_FIELD(double, rcbc.alpha), 0, 10);
     m["rcbc.r_max"] = realField(RCBC_FIELD(double, rcbc.r_max), -kBig, kBig);
+    m["rcbc.r_base"] = realField(RCBC_FIELD(double, rcbc.r_base), -kBig, kBig);
     m["rcbc.estimate"] =
         enumField(RCBC_FIELD(ConstraintEstimate, rcbc.estimate), constraintEstimateFromString);
     m["rcbc.estimate_episodes"] = intField(RCBC_FIELD(int, rcbc.estimate_episodes), 1, 1000);
