@@ -24,6 +24,11 @@ pairing_tolerance: 0.02     # s: one control tick
 # (before, it leaves the track at the hairpin ~1.1 km after the start).
 iterations: 500
 checkpoint_every: 50
+# Every method: a deterministic 4000-step episode every 10 iterations (each alpha of an
+# alpha-conditioned run), the best evaluated checkpoint kept as RUN_best.ckpt (the rule:
+# include/rcbc/rl/checkpoint_selection.h). PPO's ability to pass the hairpin comes and goes
+# between iterations; its best evaluated checkpoint laps where its final one may not.
+eval_every: 10
 alpha_min: 0.0
 alpha_max: 1.0
 trainer:
