@@ -34,10 +34,13 @@ alpha_max: 1.0
 trainer:
   seed: 1
   policy: {hidden_sizes: [64, 64], activation: tanh}
-  # SB3's PPO defaults. Whether PPO learns to brake for the hairpin within 1M steps depends on
-  # the seed: seed 1 here does (with 4096 steps per iteration seed 2 does, 1 and 3 do not).
+  # SB3's PPO defaults but gamma 0.995: the hairpin ~1.1 km after the start needs braking about
+  # 3-4 s (150-200 steps) ahead, beyond gamma 0.99's horizon of ~100 steps. With 0.99 PPO lapped
+  # on seeds 1 and 2 at one checkpoint each (of 20, every 25 iterations) and on seed 3 at none (of
+  # 50, every 10); with 0.995 its best evaluated checkpoint laps on each of seeds 1-3 (iterations
+  # 280, 480, 360 of 500).
   ppo: {steps_per_iteration: 2048, minibatch_size: 64, epochs: 10, learning_rate: 0.0003,
-        normalize_rewards: true}
+        gamma: 0.995, normalize_rewards: true}
   # R_max = 140000: PPO's 4000-step return driven deterministically (139.2k, ~39 m/s);
   # alpha = 0.9: R_hat = 126000, 90 % of PPO's return, a little above the 85 % of PPO's speed
   # the targets ask of RCBC (the demonstration itself returns 129.7k). lambda starts at 0 (pure behaviour cloning,
