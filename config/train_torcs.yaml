@@ -41,9 +41,12 @@ trainer:
   # 280, 480, 360 of 500).
   ppo: {steps_per_iteration: 2048, minibatch_size: 64, epochs: 10, learning_rate: 0.0003,
         gamma: 0.995, normalize_rewards: true}
-  # R_max = 140000: PPO's 4000-step return driven deterministically (139.2k, ~39 m/s);
-  # alpha = 0.9: R_hat = 126000, 90 % of PPO's return, a little above the 85 % of PPO's speed
-  # the targets ask of RCBC (the demonstration itself returns 129.7k). lambda starts at 0 (pure behaviour cloning,
+  # R_max = 140000: PPO's 4000-step return driven deterministically (139-146k over seeds 1-3);
+  # alpha = 0.95: R_hat = 133000, above the demonstration's own 129.9k, so behaviour cloning alone
+  # does not meet it and the reward term has to add speed. At 0.9 (R_hat 126000) cloning met it,
+  # lambda stayed near 0 and RCBC drove 0.2 % slower than the expert (seed 1); at 0.95 the best
+  # evaluated checkpoints of seeds 1 and 2 return 133.5k and 133.0k, 2.7 % and 1.1 % faster than
+  # the 0.9 one over the 4000 steps. lambda starts at 0 (pure behaviour cloning,
   # weight 1/(1+lambda)) and rises by 0.05 per unit of relative violation per iteration: a
   # faster rule (0.2) reached lambda 4-6 while BC was still learning to drive and ended
   # PPO-like, off the track.
@@ -51,7 +54,7 @@ trainer:
   # cloning the deterministic expert shrank the std to ~0.003 (entropy -9.3): the reward term
   # had nothing to explore with and RCBC ended 1.3 % slower than the expert, 0.1 % under R_hat.
   # With it (seed 1) 35.96 m/s and return 136.5k at 500 iterations; 0.05 was too small (32.9 m/s).
-  rcbc: {alpha: 0.9, r_max: 140000, bc_minibatch_size: 64, bc_min_std: 0.1,
+  rcbc: {alpha: 0.95, r_max: 140000, bc_minibatch_size: 64, bc_min_std: 0.1,
          lagrange: {initial: 0.0, learning_rate: 0.05}}
   # Constrain2 (Eq. 8): mean BC NLL <= epsilon. The paper's 1e-10 is met here as soon as the
   # Gaussian's std shrinks (its NLL goes negative; it is not a KL >= 0), then mu -> 0 and
