@@ -14,8 +14,10 @@
 // The check of the targets needs drives named expert, ppo and rcbc: RCBC's steering
 // at least 3x smoother than PPO's by mean |delta steer| and by Sm, at least 3x fewer sign changes
 // per second, its average speed >= the expert's and >= 85 % of PPO's, its episode return >=
-// R_hat (--threshold), and both PPO and RCBC complete the lap. --check: exit status 1 when one
-// fails (the report is written either way).
+// R_hat (--threshold), and both PPO and RCBC complete the lap. With a drive named rcbc_speed
+// (the speed end), also: it laps, drives >= 95 % of PPO's speed and >= 5 % faster than rcbc (the
+// comfort end), is >= 3x smoother than PPO by mean |delta steer| and by Sm, and returns >= its
+// R_hat (--speed-threshold). --check: exit status 1 when one fails (the report is written either way).
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
@@ -51,6 +53,7 @@ struct Options {
   fs::path output;
   int episode_steps = 4000;
   double threshold = std::numeric_limits<double>::quiet_NaN();
+  double speed_threshold = std::numeric_limits<double>::quiet_NaN();  // R_hat of the rcbc_speed drive
   double sample_rate = 50.0;
   double deadband = 0.01;
   std::string title = "TORCS driving report (paper section 4.3)";
@@ -212,30 +215,49 @@ std::vector<Target> checkTargets(const std::vector<Drive>& drives, const Options
   auto add = [&](std::string what, double value, double needed, std::string detail) {
     t.push_back({std::move(what), value, needed, value >= needed, std::move(detail)});
   };
-  add("PPO completes the lap", ppo->lap_completed ? 1 : 0, 1, ppo->lap_completed ? "yes" : "no");
-  add("RCBC completes the lap", rcbc->lap_completed ? 1 : 0, 1, rcbc->lap_completed ? "yes" : "no");
-  const double r1 = ratio(ppo->smooth.mean_abs_change, rcbc->smooth.mean_abs_change);
-  add("mean abs(delta steer): PPO / RCBC >= 3", r1, 3.0,
-      fmt(ppo->smooth.mean_abs_change, 4) + " / " + fmt(rcbc->smooth.mean_abs_change, 4) + " = " +
-          fmt(r1, 2));
-  const double r2 = ratio(ppo->smooth.caps_sm, rcbc->smooth.caps_sm);
-  add("CAPS Sm: PPO / RCBC >= 3", r2, 3.0,
-      fmt(ppo->smooth.caps_sm, 4) + " / " + fmt(rcbc->smooth.caps_sm, 4) + " = " + fmt(r2, 2));
-  const double r3 = ratio(ppo->smooth.sign_changes_per_second, rcbc->smooth.sign_changes_per_second);
-  add("sign changes/s: PPO / RCBC >= 3", r3, 3.0,
-      fmt(ppo->smooth.sign_changes_per_second, 3) + " / " + fmt(rcbc->smooth.sign_changes_per_second, 3) +
-          " = " + fmt(r3, 2));
+  auto addLap = [&](const std::string& who, const Drive& d) {
+    add(who + " completes the lap", d.lap_completed ? 1 : 0, 1, d.lap_completed ? "yes" : "no");
+  };
+  // PPO's figure / the driver's >= 3: at least 3x smoother (or fewer sign changes).
+  auto addSmoother = [&](const std::string& what, const std::string& who, double ppo_value, double value,
+                         int digits) {
+    const double r = ratio(ppo_value, value);
+    add(what + ": PPO / " + who + " >= 3", r, 3.0,
+        fmt(ppo_value, digits) + " / " + fmt(value, digits) + " = " + fmt(r, 2));
+  };
+  auto addSpeedShare = [&](const std::string& who, const Drive& d, const Drive& than,
+                           const std::string& whose, double share) {
+    add(who + " speed >= " + fmt(100.0 * share, 0) + " % of " + whose, d.avg_speed, share * than.avg_speed,
+        fmt(d.avg_speed, 2) + " vs " + fmt(share, 2) + " x " + fmt(than.avg_speed, 2) + " = " +
+            fmt(share * than.avg_speed, 2) + " m/s (" + fmt(100.0 * d.avg_speed / than.avg_speed, 1) + " %)");
+  };
+  auto addReturn = [&](const std::string& who, const Drive& d, double threshold) {
+    if (std::isnan(threshold)) return;
+    add(who + " episode return >= R_hat", d.episode_return, threshold,
+        fmt(d.episode_return, 0) + " vs " + fmt(threshold, 0) + " (" +
+            fmt(100.0 * (d.episode_return / threshold - 1.0), 1) + " %)");
+  };
+  addLap("PPO", *ppo);
+  addLap("RCBC", *rcbc);
+  addSmoother("mean abs(delta steer)", "RCBC", ppo->smooth.mean_abs_change, rcbc->smooth.mean_abs_change, 4);
+  addSmoother("CAPS Sm", "RCBC", ppo->smooth.caps_sm, rcbc->smooth.caps_sm, 4);
+  addSmoother("sign changes/s", "RCBC", ppo->smooth.sign_changes_per_second,
+              rcbc->smooth.sign_changes_per_second, 3);
   add("RCBC speed >= expert's", rcbc->avg_speed, expert->avg_speed,
       fmt(rcbc->avg_speed, 2) + " vs " + fmt(expert->avg_speed, 2) + " m/s (" +
           fmt(100.0 * (rcbc->avg_speed / expert->avg_speed - 1.0), 1) + " %)");
-  add("RCBC speed >= 85 % of PPO's", rcbc->avg_speed, 0.85 * ppo->avg_speed,
-      fmt(rcbc->avg_speed, 2) + " vs 0.85 x " + fmt(ppo->avg_speed, 2) + " = " +
-          fmt(0.85 * ppo->avg_speed, 2) + " m/s (RCBC at " +
-          fmt(100.0 * rcbc->avg_speed / ppo->avg_speed, 1) + " % of PPO)");
-  if (!std::isnan(o.threshold)) {
-    add("RCBC episode return >= R_hat", rcbc->episode_return, o.threshold,
-        fmt(rcbc->episode_return, 0) + " vs " + fmt(o.threshold, 0) + " (" +
-            fmt(100.0 * (rcbc->episode_return / o.threshold - 1.0), 1) + " %)");
+  addSpeedShare("RCBC", *rcbc, *ppo, "PPO's", 0.85);
+  addReturn("RCBC", *rcbc, o.threshold);
+  // The speed end (a drive named rcbc_speed): close to PPO's speed, still 3x smoother, and
+  // clearly faster than the comfort end (the drive named rcbc).
+  if (const Drive* fast = find(drives, "rcbc_speed")) {
+    addLap("RCBC speed end", *fast);
+    addSpeedShare("RCBC speed end", *fast, *ppo, "PPO's", 0.95);
+    addSmoother("mean abs(delta steer)", "RCBC speed end", ppo->smooth.mean_abs_change,
+                fast->smooth.mean_abs_change, 4);
+    addSmoother("CAPS Sm", "RCBC speed end", ppo->smooth.caps_sm, fast->smooth.caps_sm, 4);
+    addSpeedShare("RCBC speed end", *fast, *rcbc, "RCBC's (comfort end)", 1.05);
+    addReturn("RCBC speed end", *fast, o.speed_threshold);
   }
   return t;
 }
@@ -338,7 +360,9 @@ int main(int argc, char** argv) {
   app.add_option("--episode-steps", o.episode_steps, "steps of the episode return (TorcsEnv's episode)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--threshold", o.threshold, "R_HAT the returns are compared with");
+  app.add_option("--threshold", o.threshold, "R_HAT the rcbc drive's return is compared with");
+  app.add_option("--speed-threshold", o.speed_threshold,
+                 "R_HAT the rcbc_speed drive's return is compared with");
   app.add_option("--sample-rate", o.sample_rate, "Hz of the steering samples")->capture_default_str();
   app.add_option("--deadband", o.deadband, "steering within +-this counts as no sign")->capture_default_str();
   app.add_option("--title", o.title, "report title")->capture_default_str();

@@ -1,0 +1,15 @@
+# The speed end of TORCS (trainer_node parameters over config/train_torcs.yaml): RCBC started from
+# a PPO policy's network, so it keeps PPO's speed while the BC term takes the jitter out of its
+# steering. Train PPO first, then
+#   roslaunch rcbc train.launch params:=$(rospack find rcbc)/config/torcs_speed_end.yaml \
+#       init_checkpoint:=RUNS/ppo_best.ckpt init_mode:=start run_name:=rcbc_speed
+# R_hat = r_base + alpha (r_max - r_base) = 138000 at alpha 1: a little under the 139-146k PPO's
+# best checkpoints return over seeds 1-3. The multiplier starts at 20 (at 0 the BC term drags the
+# policy through a stretch where it leaves the track, and lambda then climbs too late) and follows a
+# deterministic episode every 5 iterations (one stochastic episode per two iterations is too
+# noisy to hold PPO's speed). Measured over seeds 1-3: docs/reproduction.md, "The speed end".
+iterations: 300
+alpha_max: 1.0
+trainer:
+  rcbc: {alpha: 1.0, r_base: 129900, r_max: 138000, estimate: deterministic_return, estimate_every: 5,
+         lagrange: {initial: 20.0, learning_rate: 5}}
