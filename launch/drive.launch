@@ -1,11 +1,13 @@
 <!-- Drive in TORCS with a trained checkpoint: the bridge (torcs.launch) and policy_node.
        roslaunch rcbc drive.launch policy:=$HOME/rcbc_runs/rcbc_torcs.ckpt [nodelet:=true]
+       roslaunch rcbc drive.launch policy_library:="[$HOME/rcbc_runs/rcbc_best.ckpt, $HOME/rcbc_runs/rcbc_speed_best.ckpt]"
        rosservice call /policy/set_alpha 0.6     (alpha-conditioned checkpoint or a policy_library)
        rostopic echo /policy/status
      A checkpoint announced on /trainer/checkpoint (a trainer_node running alongside) is
      picked up at once; rosservice call /policy/reload reads the file in use again. -->
 <launch>
   <arg name="policy" default="$(env HOME)/rcbc_runs/rcbc_torcs.ckpt" doc="checkpoint to drive with (trained on env torcs)"/>
+  <arg name="policy_library" default="" doc="a YAML list of fixed-alpha checkpoints, e.g. [comfort.ckpt, speed.ckpt]: /policy/set_alpha picks the one with the nearest trained alpha (the first drives at the start); non-empty: the policy arg is not used"/>
   <arg name="alpha" default="-1" doc="initial alpha for an alpha-conditioned checkpoint; negative: the checkpoint's"/>
   <arg name="deterministic" default="true" doc="true: the policy's mean action; false: sample from it"/>
   <arg name="track" default="g-track-1" doc="TORCS track name"/>
@@ -39,7 +41,8 @@
           clear_params="true">
       <rosparam command="load" file="$(find rcbc)/config/policy.yaml"/>
       <param name="package_dir" value="$(find rcbc)"/>
-      <param name="policy" value="$(arg policy)"/>
+      <param unless="$(eval policy_library != '')" name="policy" value="$(arg policy)"/>
+      <rosparam if="$(eval policy_library != '')" param="policy_library" subst_value="true">$(arg policy_library)</rosparam>
       <param name="alpha" type="double" value="$(arg alpha)"/>
       <param name="deterministic" value="$(arg deterministic)"/>
     </node>
@@ -66,7 +69,8 @@
           clear_params="true">
       <rosparam command="load" file="$(find rcbc)/config/policy.yaml"/>
       <param name="package_dir" value="$(find rcbc)"/>
-      <param name="policy" value="$(arg policy)"/>
+      <param unless="$(eval policy_library != '')" name="policy" value="$(arg policy)"/>
+      <rosparam if="$(eval policy_library != '')" param="policy_library" subst_value="true">$(arg policy_library)</rosparam>
       <param name="alpha" type="double" value="$(arg alpha)"/>
       <param name="deterministic" value="$(arg deterministic)"/>
     </node>
