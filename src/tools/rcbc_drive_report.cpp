@@ -72,7 +72,8 @@ struct Drive {
   double max_abs_track_position = 0.0, damage = 0.0;
   double episode_return = 0.0;
   int episode_steps = 0;
-  long long missing_ticks = 0;  // gaps in the recorded ticks (rosbag dropped states)
+  long long missing_ticks = 0;          // gaps in the recorded ticks of the lap (rosbag dropped states)
+  long long episode_missing_ticks = 0;  // ... of the episode: its return lacks their rewards
   // Lap ticks whose applied steering is not the driver's answer to that tick's state (recorded,
   // but it came after the bridge's sync wait): the drive depended on the load.
   int late_answers = 0;
@@ -128,17 +129,21 @@ Drive readDrive(const std::string& name, const std::string& path, const Options&
   const rcbc::envs::TorcsEnvConfig env;  // its default end rules
   d.episode_end = "bag ended";
   int terminated_at = -1;  // state index where the env would have ended the episode
+  // Steps count simulated ticks, so a state rosbag dropped leaves the episode its length (and
+  // its return short of that step's reward, reported).
   for (int k = 1; k < static_cast<int>(states.size()); ++k) {
     const auto s = rcbc_ros::fromMsg(states[k]);
     d.episode_return += rcbc::envs::torcsReward(s, states[k - 1].damage);
-    d.episode_steps = k;
-    const auto end = rcbc::envs::torcsTermination(s, k, env.no_progress_grace_steps, env.min_progress_mps);
+    d.episode_missing_ticks += static_cast<long long>(states[k].tick - states[k - 1].tick - 1);
+    d.episode_steps = static_cast<int>(states[k].tick - states[0].tick);
+    const auto end =
+        rcbc::envs::torcsTermination(s, d.episode_steps, env.no_progress_grace_steps, env.min_progress_mps);
     if (end.any()) {
       d.episode_end = end.off_track ? "off track" : end.backwards ? "backwards" : "no progress";
       terminated_at = k;
       break;
     }
-    if (k >= o.episode_steps) {
+    if (d.episode_steps >= o.episode_steps) {
       d.episode_end = "time limit";
       break;
     }
@@ -329,6 +334,11 @@ void writeOutputs(const std::vector<Drive>& drives, const std::vector<Target>& t
             "are "
             "approximate.\n";
   for (const auto& d : drives)
+    if (d.episode_missing_ticks > 0)
+      md << "\n**Warning:** the bag of " << d.name << " misses " << d.episode_missing_ticks
+         << " tick(s) of its episode: its episode return lacks their rewards (record at a lower "
+            "real_time_factor).\n";
+  for (const auto& d : drives)
     if (d.late_answers > 0)
       md << "\n**Warning:** " << d.late_answers << " of the " << d.lap_steps << " lap ticks of " << d.name
          << " were driven without the driver's answer to their state (it came after the bridge's "
@@ -398,6 +408,10 @@ int main(int argc, char** argv) {
       if (d.missing_ticks > 0)
         std::cout << "warning: " << d.name << ": " << d.missing_ticks << " tick(s) of the lap missing in "
                   << d.bag << " (rosbag dropped messages)\n";
+    for (const auto& d : drives)
+      if (d.episode_missing_ticks > 0)
+        std::cout << "warning: " << d.name << ": " << d.episode_missing_ticks
+                  << " tick(s) of the episode missing in " << d.bag << ": its return lacks their rewards\n";
     for (const auto& d : drives)
       if (d.late_answers > 0)
         std::cout
