@@ -37,8 +37,9 @@ set(RCBC_ROS_COMPONENTS roscpp rosbag std_msgs geometry_msgs nav_msgs diagnostic
 
 if(NOT RCBC_CORE_ONLY)
   find_package(catkin REQUIRED COMPONENTS ${RCBC_ROS_COMPONENTS} message_generation)
-  add_message_files(FILES VehicleState.msg VehicleCommand.msg Transition.msg TrainingStatus.msg PolicyStatus.msg)
-  add_service_files(FILES SetAlpha.srv)
+  add_message_files(FILES VehicleState.msg VehicleCommand.msg Transition.msg TrainingStatus.msg PolicyStatus.msg
+    PolicyBroadcast.msg RolloutBatch.msg FinishedEpisode.msg)
+  add_service_files(FILES SetAlpha.srv JoinRollout.srv)
   generate_messages(DEPENDENCIES std_msgs)
   catkin_package(
     INCLUDE_DIRS include

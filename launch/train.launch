@@ -29,6 +29,9 @@
   <arg name="init_mode" default="correct" doc="with init_checkpoint: correct (RCBC model correction, threshold alpha x Q_old) or resume (continue that run)"/>
   <arg name="alpha_min" default="" doc="smallest alpha ~set_alpha accepts; empty: the config's"/>
   <arg name="alpha_max" default="" doc="largest alpha ~set_alpha accepts; empty: the config's"/>
+  <arg name="num_workers" default="" doc="envs the trainer collects with in its own process, one thread each (env torcs: each its own TORCS on port, port + 1, ...); empty: the config's (1)"/>
+  <arg name="remote_workers" default="" doc="rollout_worker_node processes (on this or other hosts) that collect slices after the trainer's own envs; see train_distributed.launch; empty: the config's (0)"/>
+  <arg name="worker_timeout" default="" doc="with remote_workers: seconds after the policy broadcast by which a worker's slice must be complete, else the trainer's own envs collect it; empty: the config's (60)"/>
   <arg name="alpha_samples" default="" doc="alpha-conditioned RCBC: a YAML list of alphas, e.g. [0.2, 0.4, 0.6, 0.8, 1.0]; each episode draws one, the policy takes it as an input, each has its own multiplier against alpha x R_max (sets trainer/rcbc/alpha_samples and trainer/policy/alpha_conditioned true); empty: one fixed alpha"/>
 
   <!-- clear_params: this launch's configuration only; nothing an earlier launch on the same roscore
@@ -55,6 +58,9 @@
     <param if="$(eval alpha_max != '')" name="alpha_max" type="double" value="$(arg alpha_max)"/>
     <param if="$(eval port != '')" name="env_options/port" type="int" value="$(arg port)"/>
     <param if="$(eval track != '')" name="env_options/track" type="str" value="$(arg track)"/>
+    <param if="$(eval num_workers != '')" name="num_workers" type="int" value="$(arg num_workers)"/>
+    <param if="$(eval remote_workers != '')" name="remote_workers" type="int" value="$(arg remote_workers)"/>
+    <param if="$(eval worker_timeout != '')" name="worker_timeout" type="double" value="$(arg worker_timeout)"/>
     <rosparam if="$(eval alpha_samples != '')" param="trainer/rcbc/alpha_samples" subst_value="true">$(arg alpha_samples)</rosparam>
     <param if="$(eval alpha_samples != '')" name="trainer/policy/alpha_conditioned" type="bool" value="true"/>
   </node>

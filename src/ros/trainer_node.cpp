@@ -20,8 +20,8 @@
 #include "rcbc/common/number_format.h"
 #include "rcbc/common/writable_directory.h"
 #include "rcbc/envs/env_factory.h"
-#include "rcbc/rl/algorithm.h"
 #include "rcbc/envs/torcs_env.h"
+#include "rcbc/rl/algorithm.h"
 #include "rcbc/rl/trainer_options.h"
 #include "rcbc/rl_io/iteration_csv.h"
 #include "rcbc/ros/private_parameters.h"
@@ -39,6 +39,7 @@ namespace {
 
 constexpr const char* kWhere = "config/train_*.yaml or the launch file";
 constexpr int kMaxWorkers = 16;
+constexpr int kMaxRemoteWorkers = 256;
 
 std::string xmlRpcScalar(XmlRpc::XmlRpcValue& v, const std::string& name) {
   std::ostringstream os;
@@ -154,6 +155,18 @@ std::vector<std::string> expandDemonstrationPaths(const std::vector<std::string>
   return out;
 }
 
+std::map<std::string, std::string> readEnvOptions(const ros::NodeHandle& nh) {
+  std::map<std::string, std::string> options;
+  if (!nh.hasParam("env_options")) return options;
+  XmlRpc::XmlRpcValue v;
+  nh.getParam("env_options", v);
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeStruct)
+    throw std::invalid_argument("parameter " + nh.resolveName("env_options") +
+                                " must be a map of env options");
+  flatten(v, "", nh.resolveName("env_options"), options);
+  return options;
+}
+
 TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
   TrainerNodeParameters p;
   p.package_dir = readParameter(nh, "package_dir", std::string());
@@ -162,14 +175,7 @@ TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
     p.package_dir = dir ? dir : fs::current_path().string();
   }
   p.env = readParameter(nh, "env", p.env);
-  if (nh.hasParam("env_options")) {
-    XmlRpc::XmlRpcValue v;
-    nh.getParam("env_options", v);
-    if (v.getType() != XmlRpc::XmlRpcValue::TypeStruct)
-      throw std::invalid_argument("parameter " + nh.resolveName("env_options") +
-                                  " must be a map of env options");
-    flatten(v, "", nh.resolveName("env_options"), p.env_options);
-  }
+  p.env_options = readEnvOptions(nh);
   p.algorithm = readParameter(nh, "algorithm", p.algorithm);
   if (nh.hasParam("trainer")) {
     XmlRpc::XmlRpcValue v;
@@ -233,6 +239,8 @@ TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
     throw std::invalid_argument("parameter " + nh.resolveName("num_workers") + " = " +
                                 std::to_string(p.num_workers) + ": use 1 .. " + std::to_string(kMaxWorkers) +
                                 " (envs collecting in parallel, one thread each)");
+  readInRange(nh, "remote_workers", p.remote_workers, 0, kMaxRemoteWorkers, "", kWhere);
+  readInRange(nh, "worker_timeout", p.worker_timeout, 0.1, 86400.0, "s", kWhere);
   return p;
 }
 
@@ -311,8 +319,37 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
                                 private_nh_.resolveName("demonstrations") + " to usable bags");
   std::vector<rcbc::envs::Env*> envs{env_.get()};
   for (auto& e : extra_envs_) envs.push_back(e.get());
-  trainer_ =
-      std::make_unique<rcbc::rl::Trainer>(envs, config_, has_demonstrations_ ? &demonstrations_ : nullptr);
+  if (params_.remote_workers > 0) {
+    RemoteWorkersOptions o;
+    o.local_envs = params_.num_workers;
+    o.remote_workers = params_.remote_workers;
+    o.worker_timeout = params_.worker_timeout;
+    o.seed = config_.seed;
+    o.gamma = config_.ppo.gamma;
+    o.max_episode_steps = config_.ppo.max_episode_steps;
+    o.env = env_->name();
+    o.observation_size = env_->observationSpace().size;
+    o.action_size = env_->actionSpace().vectorSize();
+    o.metrics = env_->metricNames().size();
+    remote_workers_ = std::make_unique<RemoteRolloutWorkers>(private_nh_, o);
+  }
+  try {
+    trainer_ = std::make_unique<rcbc::rl::Trainer>(
+        envs, config_, has_demonstrations_ ? &demonstrations_ : nullptr, remote_workers_.get());
+  } catch (const std::invalid_argument& e) {
+    if (!remote_workers_) throw;
+    throw std::invalid_argument("parameter " + private_nh_.resolveName("remote_workers") + " = " +
+                                std::to_string(params_.remote_workers) + ": " + e.what());
+  }
+  if (remote_workers_) {
+    remote_workers_->setPolicyLayout(trainer_->policy());
+    ROS_INFO(
+        "trainer: %d remote rollout worker(s) (slots %d .. %d after %d local env(s)): start "
+        "rollout_worker_node "
+        "with ~index 0 .. %d and this env; each is used from the iteration after it joins",
+        params_.remote_workers, params_.num_workers, params_.num_workers + params_.remote_workers - 1,
+        params_.num_workers, params_.remote_workers - 1);
+  }
   if (!params_.init_checkpoint.empty() && params_.init_mode == "resume") {
     trainer_->load(params_.init_checkpoint);
     ROS_INFO("trainer: resumed from %s at iteration %d", params_.init_checkpoint.c_str(),
@@ -468,6 +505,15 @@ void TrainerNode::publishStatus(const rcbc::rl::IterationStats& s) {
   }
   msg.steps_per_second = s.steps_per_second;
   msg.checkpoint_error = checkpoint_error_;
+  if (remote_workers_) {
+    const RemoteWorkersCounts c = remote_workers_->counts();
+    msg.remote_workers_joined = static_cast<std::uint32_t>(c.joined);
+    msg.worker_joins = static_cast<std::uint64_t>(c.joins);
+    msg.workers_dropped = static_cast<std::uint64_t>(c.dropped);
+    msg.slices_collected_locally = static_cast<std::uint64_t>(trainer_->slicesCollectedLocally());
+    msg.stale_batches = static_cast<std::uint64_t>(c.stale_batches);
+    msg.refused_batches = static_cast<std::uint64_t>(c.refused_batches);
+  }
   status_pub_.publish(msg);
 }
 
@@ -560,6 +606,15 @@ int TrainerNode::run() {
   double total_seconds = 0.0;
   // ~iterations more than the trainer has done (a resumed run continues its count).
   last_iteration_ = params_.iterations ? trainer_->iteration() + params_.iterations : 0;
+  if (remote_workers_) {
+    const int joined = remote_workers_->waitForJoins(params_.worker_timeout);
+    if (joined < params_.remote_workers)
+      ROS_WARN(
+          "trainer: %d of %d rollout worker(s) joined within ~worker_timeout %s s; starting, the trainer's "
+          "own "
+          "envs collect the missing slices until they join",
+          joined, params_.remote_workers, formatNumber(params_.worker_timeout).c_str());
+  }
   while (!stop_requested_ && ros::ok() && (last_iteration_ == 0 || trainer_->iteration() < last_iteration_)) {
     applyPendingAlpha();
     const auto start = std::chrono::steady_clock::now();

@@ -26,6 +26,9 @@ class RunningNormalizer {
   // Merges statistics gathered elsewhere (parallel algorithm).
   void merge(double count, const Eigen::VectorXd& mean, const Eigen::VectorXd& m2);
   void merge(const RunningNormalizer& other) { merge(other.count_, other.mean_, other.m2_); }
+  // Replaces the statistics (a copy sent over the wire: rollout workers); clip and epsilon stay.
+  // std::invalid_argument when the sizes differ or count is negative or not finite.
+  void setState(double count, const Eigen::VectorXd& mean, const Eigen::VectorXd& m2);
 
   // out = clip((x - mean) / sqrt(var + eps)); x and out are features x batch, any Scalar.
   template <typename Derived, typename OutDerived>

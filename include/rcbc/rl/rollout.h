@@ -43,6 +43,28 @@ struct Rollout {
   int size() const { return buffer.size; }
 };
 
+// One slot's part of an iteration: steps [begin, end) of the rollout buffer and what finished
+// in them. Each env of a RolloutCollector fills one, and so does a rollout worker in another
+// process, which sends it; the collector copies them into the Rollout in slot order.
+struct RolloutSlice {
+  int begin = 0, end = 0;
+  RolloutBuffer steps;  // end - begin steps at columns 0.. (cut, advantages, returns unused)
+  std::vector<double> pair_alpha;
+  Eigen::RowVectorXf q_old;               // model correction only
+  std::vector<FinishedEpisode> finished;  // in finishing order
+  std::vector<double> metric_sums;
+  int divergences = 0;
+  // The observations the collecting policy's normaliser took, in order, for the trainer's
+  // normaliser (none when the trainer's own policy collected: it took them itself).
+  Eigen::MatrixXd observations;  // observation size x observed
+  int observed = 0;
+  std::vector<std::pair<std::string, int>> observation_states;  // tabular multipliers
+  int size() const { return end - begin; }
+  // Sized for [begin, end) of a policy with these sizes; emptied of the last iteration's results.
+  void reset(int slice_begin, int slice_end, int input_size, int action_size, int observation_size,
+             std::size_t metrics, bool with_q_old);
+};
+
 // The mean undiscounted return and length of the finished episodes (NaN if none).
 double meanEpisodeReturn(const Rollout& rollout);
 double meanEpisodeLength(const Rollout& rollout);

@@ -36,10 +36,11 @@ class Trainer {
   // trainer. The env must outlive it too.
   Trainer(envs::Env& env, const TrainerConfig& config,
           const data::DemonstrationDataset* demonstrations = nullptr);
-  // Parallel collection from envs.size() envs, one thread each (see RolloutCollector). Env 0 is
-  // the "training env" (deterministic estimate, checkpoint metadata).
+  // Parallel collection from envs.size() envs, one thread each (see RolloutCollector), plus the
+  // slots of `remote` (rollout workers elsewhere; must outlive the trainer). Env 0 is the
+  // "training env" (deterministic estimate, checkpoint metadata).
   Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& config,
-          const data::DemonstrationDataset* demonstrations = nullptr);
+          const data::DemonstrationDataset* demonstrations = nullptr, RemoteSlices* remote = nullptr);
   ~Trainer();
   Trainer(const Trainer&) = delete;
   Trainer& operator=(const Trainer&) = delete;
@@ -68,7 +69,9 @@ class Trainer {
   // mean over that entry's table). Empty for a fixed-alpha run or a lambda network.
   std::vector<double> lambdaPerAlpha() const;
   int iteration() const { return iteration_; }
-  int numEnvs() const;
+  int numEnvs() const;  // local envs plus remote slots
+  // Remote slices the local envs collected because they did not arrive in time.
+  long long slicesCollectedLocally() const { return collector_->slicesCollectedLocally(); }
   long long envSteps() const { return env_steps_; }
 
   // Whole learner state: policy + critic + normaliser, the algorithm's sections (multipliers,

@@ -29,6 +29,7 @@
 #include "rcbc/data/demonstration_dataset.h"
 #include "rcbc/envs/env.h"
 #include "rcbc/rl/trainer.h"
+#include "rcbc/ros/remote_rollout_workers.h"
 
 namespace rcbc_ros {
 
@@ -55,12 +56,18 @@ struct TrainerNodeParameters {
   std::string init_checkpoint;        // ~init_checkpoint: start from this model
   std::string init_mode = "correct";  // ~init_mode: correct (Eq. 7, rcbc) | resume
   int num_workers = 1;                // ~num_workers: envs collecting in parallel (torcs: ports base + i)
+  int remote_workers = 0;             // ~remote_workers: rollout_worker_node slots after the local envs
+  double worker_timeout = 60.0;  // ~worker_timeout (s): a remote slice not complete by then is collected here
 };
 
 // Reads the private parameters of `nh` (a "~" NodeHandle). Throws std::invalid_argument naming
 // the parameter when one is missing, of the wrong type or out of range, and for ~trainer keys
 // that setTrainerOption rejects.
 TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh);
+
+// ~env_options of `nh` as makeEnv options (nested maps flattened to dotted keys, lists joined
+// with commas); empty when not set. std::invalid_argument when it is not a map.
+std::map<std::string, std::string> readEnvOptions(const ros::NodeHandle& nh);
 
 // ~demonstrations entries expanded: globs matched (sorted), relative paths taken from
 // package_dir. A glob that matches nothing, or a plain path that does not exist, is kept as
@@ -120,6 +127,7 @@ class TrainerNode {
   std::vector<std::unique_ptr<rcbc::envs::Env>> extra_envs_;  // envs 1 .. ~num_workers - 1
   rcbc::data::DemonstrationDataset demonstrations_;
   bool has_demonstrations_ = false;
+  std::unique_ptr<RemoteRolloutWorkers> remote_workers_;  // ~remote_workers > 0
   std::unique_ptr<rcbc::rl::Trainer> trainer_;
   ros::Publisher status_pub_, checkpoint_pub_;
   ros::ServiceServer set_alpha_srv_;

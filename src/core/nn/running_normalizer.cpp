@@ -54,6 +54,17 @@ void RunningNormalizer::updateBatch(const Eigen::Ref<const Eigen::MatrixXd>& bat
   merge(n, mean, m2);
 }
 
+void RunningNormalizer::setState(double count, const Eigen::VectorXd& mean, const Eigen::VectorXd& m2) {
+  if (mean.size() != size() || m2.size() != size() || !(count >= 0.0) || !std::isfinite(count))
+    throw std::invalid_argument("RunningNormalizer::setState: " + std::to_string(mean.size()) + " means, " +
+                                std::to_string(m2.size()) + " M2 values and count " + std::to_string(count) +
+                                " for a normaliser of " + std::to_string(size()) + " values");
+  count_ = count;
+  mean_ = mean;
+  m2_ = m2;
+  refreshScale();
+}
+
 void RunningNormalizer::merge(double count, const Eigen::VectorXd& mean, const Eigen::VectorXd& m2) {
   if (mean.size() != size() || m2.size() != size()) {
     throw std::invalid_argument("RunningNormalizer::merge: statistics of size " +

@@ -1,6 +1,8 @@
 #include "rcbc/rl/rollout_collector.h"
 
+#include <algorithm>
 #include <exception>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -8,8 +10,6 @@
 #include "rcbc/nn/checkpoint.h"
 
 namespace rcbc::rl {
-
-namespace {}  // namespace
 
 double meanEpisodeReturn(const Rollout& rollout) {
   if (rollout.episodes.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -42,38 +42,162 @@ void loadRng(const nn::Checkpoint& checkpoint, const std::string& key, Rng& rng)
   rng = restored;
 }
 
-// One env, its random streams and its episode in progress; this iteration's slice and what
-// finished in it.
-struct RolloutCollector::EnvSlot {
-  int index = 0;
-  envs::Env* env = nullptr;
-  Rng env_rng, policy_rng, alpha_rng;
-  envs::Step step;
-  bool need_reset = true;
-  long long episodes_started = 0;
-  FinishedEpisode episode;  // the running one
-  double discount = 1.0;    // gamma^t of the next reward
-  Eigen::MatrixXf step_input, old_input;
-  Eigen::VectorXf raw_action;
-  Eigen::VectorXd env_action;
-  std::unique_ptr<Policy> policy, old_policy;  // envs >= 1: own copies
-  // Envs >= 1: the observations their copy's normaliser saw and their discrete states, merged
-  // into the caller's normaliser and observation_states_ after the collection.
-  Eigen::MatrixXd observations;
-  int observed = 0;
-  std::vector<std::pair<std::string, int>> observation_states;
-  int begin = 0, end = 0;
-  std::vector<FinishedEpisode> finished;
-  std::vector<double> metric_sums;
-  int divergences = 0;
-  std::exception_ptr error;
-};
+void RolloutSlice::reset(int slice_begin, int slice_end, int input_size, int action_size,
+                         int observation_size, std::size_t metrics, bool with_q_old) {
+  begin = slice_begin;
+  end = slice_end;
+  const int n = end - begin;
+  if (steps.capacity() != n || steps.inputs.rows() != input_size || steps.actions.rows() != action_size)
+    steps.reset(input_size, action_size, n);
+  steps.size = n;
+  pair_alpha.assign(n, 0.0);
+  q_old.resize(with_q_old ? n : 0);
+  finished.clear();
+  metric_sums.assign(metrics, 0.0);
+  divergences = 0;
+  if (observations.rows() != observation_size || observations.cols() != n)
+    observations.resize(observation_size, n);
+  observed = 0;
+  observation_states.clear();
+}
+
+SliceCollector::SliceCollector(envs::Env& env, std::uint64_t seed, int slot, int num_slots, double gamma,
+                               int max_episode_steps)
+    : env_(&env), slot_(slot), num_slots_(num_slots), gamma_(gamma), max_episode_steps_(max_episode_steps) {
+  if (slot < 0 || slot >= num_slots)
+    throw std::invalid_argument("SliceCollector: slot " + std::to_string(slot) + " outside 0.." +
+                                std::to_string(num_slots - 1));
+  // Slot 0: the single-env streams; others: streams derived from those and the slot.
+  const auto stream = [&](std::uint64_t s) {
+    return slot == 0 ? deriveSeed(seed, s)
+                     : deriveSeed(deriveSeed(seed, s), static_cast<std::uint64_t>(slot));
+  };
+  env_rng_.seed(stream(1));
+  policy_rng_.seed(stream(2));
+  alpha_rng_.seed(stream(7));
+}
+
+void SliceCollector::startEpisode(const Policy* old, const CollectionHooks& hooks) {
+  env_->reset(env_rng_, step_);
+  need_reset_ = false;
+  episode_.env_return = 0.0;
+  episode_.discounted_return = 0.0;
+  episode_.length = 0;
+  discount_ = 1.0;
+  episode_.id = ++episodes_started_ * num_slots_ + slot_;
+  if (hooks.old_value_at_start) {
+    old->makeInputs(step_.observation, old_input_);
+    episode_.old_start_value = old->value(old_input_);
+  }
+  if (hooks.draw_alpha) episode_.alpha = hooks.draw_alpha(alpha_rng_);
+}
+
+void SliceCollector::collect(Policy& policy, double alpha, const CollectionHooks& hooks, const Policy* old,
+                             bool record_observations, RolloutSlice& slice) {
+  const bool normalize = policy.config().normalize_observations;
+  raw_action_.resize(policy.actionSize());
+  for (int t = 0; t < slice.size(); ++t) {
+    if (need_reset_) startEpisode(old, hooks);
+    if (normalize) {
+      policy.normalizer().update(step_.observation);
+      if (record_observations) slice.observations.col(slice.observed++) = step_.observation;
+    }
+    if (hooks.record_observation_states && step_.discrete_state >= 0)
+      slice.observation_states.emplace_back(observationKey(step_.observation), step_.discrete_state);
+    const double input_alpha = hooks.draw_alpha ? episode_.alpha : alpha;
+    collectStep(slice, t, policy, input_alpha, old, hooks);
+  }
+  // Bootstrap values of the slice's non-final steps.
+  RolloutBuffer& buffer = slice.steps;
+  for (int t = 0; t < slice.size(); ++t) {
+    if (buffer.episodeEnds(t)) continue;
+    if (t + 1 < slice.size()) {
+      buffer.next_values[t] = buffer.values[t + 1];
+    } else {
+      const double input_alpha = hooks.draw_alpha ? episode_.alpha : alpha;
+      policy.makeInputs(step_.observation, input_alpha, step_input_);
+      buffer.next_values[t] = static_cast<float>(policy.value(step_input_));
+    }
+  }
+}
+
+// Acts in the env and stores step t of the slice: the policy's sample, the rewards, the episode's end.
+void SliceCollector::collectStep(RolloutSlice& slice, int t, Policy& policy, double input_alpha,
+                                 const Policy* old, const CollectionHooks& hooks) {
+  RolloutBuffer& buffer = slice.steps;
+  FinishedEpisode& episode = episode_;
+  policy.makeInputs(step_.observation, input_alpha, step_input_);
+  double log_prob = 0.0, value = 0.0;
+  policy.act(step_input_, policy_rng_, false, env_action_, raw_action_, log_prob, value);
+  buffer.inputs.col(t) = step_input_.col(0);
+  buffer.actions.col(t) = raw_action_;
+  buffer.log_probs[t] = static_cast<float>(log_prob);
+  buffer.values[t] = static_cast<float>(value);
+  buffer.discrete_states[t] = step_.discrete_state;
+  buffer.episode_ids[t] = episode.id;
+  slice.pair_alpha[t] = episode.alpha;
+
+  env_->step(env_action_, step_);
+  ++episode.length;
+  const double reward = step_.reward;
+  double learning_reward = reward;
+  if (hooks.reward_bonus) learning_reward += hooks.reward_bonus(step_);
+  buffer.rewards[t] = static_cast<float>(learning_reward);
+  buffer.env_rewards[t] = static_cast<float>(reward);
+  episode.env_return += reward;
+  episode.discounted_return += discount_ * reward;
+  discount_ *= gamma_;
+  for (std::size_t k = 0; k < slice.metric_sums.size() && k < step_.metrics.size(); ++k) {
+    slice.metric_sums[k] += step_.metrics[k];
+  }
+  if (step_.diverged) ++slice.divergences;
+  const bool terminated = step_.terminated || step_.diverged;
+  const bool truncated =
+      !terminated && (step_.truncated || (max_episode_steps_ > 0 && episode.length >= max_episode_steps_));
+  buffer.terminated[t] = terminated;
+  buffer.truncated[t] = truncated;
+  buffer.next_values[t] = 0.0f;
+  if (truncated) {
+    policy.makeInputs(step_.observation, input_alpha, step_input_);
+    buffer.next_values[t] = static_cast<float>(policy.value(step_input_));
+  }
+  if (old != nullptr) {
+    // Q_old(s,a) = r + gamma V_old(s'): the old critic with the old (frozen) normaliser.
+    double next_value = 0.0;
+    if (!terminated) {
+      old->makeInputs(step_.observation, old_input_);
+      next_value = old->value(old_input_);
+    }
+    slice.q_old[t] = static_cast<float>(reward + gamma_ * next_value);
+  }
+  if (terminated || truncated) {
+    slice.finished.push_back(episode);
+    need_reset_ = true;
+  }
+}
+
+void SliceCollector::save(nn::Checkpoint& checkpoint, const std::string& prefix) const {
+  saveRng(checkpoint, prefix + "env_rng", env_rng_);
+  saveRng(checkpoint, prefix + "policy_rng", policy_rng_);
+  saveRng(checkpoint, prefix + "alpha_rng", alpha_rng_);
+  checkpoint.setMeta(prefix + "episodes_started", std::to_string(episodes_started_));
+}
+
+void SliceCollector::load(const nn::Checkpoint& checkpoint, const std::string& prefix) {
+  need_reset_ = true;
+  if (!checkpoint.hasMeta(prefix + "env_rng")) return;  // written before the streams were saved
+  loadRng(checkpoint, prefix + "env_rng", env_rng_);
+  loadRng(checkpoint, prefix + "policy_rng", policy_rng_);
+  loadRng(checkpoint, prefix + "alpha_rng", alpha_rng_);
+  episodes_started_ = static_cast<long long>(checkpoint.metaDouble(prefix + "episodes_started"));
+}
 
 RolloutCollector::RolloutCollector(const std::vector<envs::Env*>& envs, std::uint64_t seed, double gamma,
-                                   int max_episode_steps)
-    : gamma_(gamma), max_episode_steps_(max_episode_steps) {
+                                   int max_episode_steps, RemoteSlices* remote)
+    : remote_(remote) {
   if (envs.empty() || envs.front() == nullptr) throw std::invalid_argument("Trainer: needs at least one env");
   const envs::Env& first = *envs.front();
+  const int num_slots = static_cast<int>(envs.size()) + (remote != nullptr ? remote->count() : 0);
   for (std::size_t i = 0; i < envs.size(); ++i) {
     const std::string which = "Trainer: env " + std::to_string(i);
     if (envs[i] == nullptr) throw std::invalid_argument(which + " is null");
@@ -85,34 +209,57 @@ RolloutCollector::RolloutCollector(const std::vector<envs::Env*>& envs, std::uin
       throw std::invalid_argument(which + " (" + envs[i]->name() + ") differs from env 0 (" + first.name() +
                                   ") in name or spaces");
     }
-    auto slot = std::make_unique<EnvSlot>();
-    slot->index = static_cast<int>(i);
-    slot->env = envs[i];
-    // Env 0: the single-env streams; others: streams derived from those and i.
-    auto stream = [&](std::uint64_t s) {
-      return i == 0 ? deriveSeed(seed, s) : deriveSeed(deriveSeed(seed, s), i);
-    };
-    slot->env_rng.seed(stream(1));
-    slot->policy_rng.seed(stream(2));
-    slot->alpha_rng.seed(stream(7));
-    slots_.push_back(std::move(slot));
+    slots_.push_back(std::make_unique<SliceCollector>(*envs[i], seed, static_cast<int>(i), num_slots, gamma,
+                                                      max_episode_steps));
   }
+  policy_copies_.resize(envs.size());
+  old_copies_.resize(envs.size());
+  slices_.resize(num_slots);
   rollout_.observation_states = &observation_states_;
 }
 
 RolloutCollector::~RolloutCollector() = default;
 
-int RolloutCollector::numEnvs() const { return static_cast<int>(slots_.size()); }
-envs::Env& RolloutCollector::env(int i) { return *slots_.at(i)->env; }
+int RolloutCollector::numEnvs() const { return static_cast<int>(slices_.size()); }
+envs::Env& RolloutCollector::env(int i) { return slots_.at(i)->env(); }
 
 void RolloutCollector::abandonEpisodes(const envs::Env* env) {
   for (auto& slot : slots_) {
-    if (env == nullptr || slot->env == env) slot->need_reset = true;
+    if (env == nullptr || &slot->env() == env) slot->abandonEpisode();
+  }
+}
+
+void RolloutCollector::checkHooks(const CollectionHooks& hooks) const {
+  if (numLocalEnvs() < numEnvs() && (hooks.reward_bonus || hooks.draw_alpha || hooks.old_policy != nullptr))
+    throw std::invalid_argument(
+        "remote rollout workers collect without a reward bonus (ppo_rs), per-episode alpha draws "
+        "(rcbc.alpha_samples) or model correction (rcbc.correction_checkpoint): use local workers for those");
+}
+
+// Runs jobs[i] for local env i, env 0's in this thread; rethrows the first failure.
+void RolloutCollector::runLocal(const std::vector<std::function<void()>>& jobs) {
+  std::vector<std::exception_ptr> errors(jobs.size());
+  const auto run = [&](std::size_t i) {
+    try {
+      jobs[i]();
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> threads;
+  threads.reserve(jobs.size());
+  for (std::size_t i = 1; i < jobs.size(); ++i) threads.emplace_back(run, i);
+  run(0);
+  for (auto& thread : threads) thread.join();
+  for (const auto& error : errors) {
+    if (error) std::rethrow_exception(error);
   }
 }
 
 Rollout& RolloutCollector::collect(Policy& policy, double alpha, int steps, const CollectionHooks& hooks) {
-  const int envs = numEnvs();  // steps >= envs: the trainer checks it
+  const int slots = numEnvs();  // steps >= slots: the trainer checks it
+  const int local = numLocalEnvs();
+  checkHooks(hooks);
   RolloutBuffer& buffer = rollout_.buffer;
   if (buffer.capacity() != steps || buffer.inputs.rows() != policy.inputSize() ||
       buffer.actions.rows() != policy.actionSize()) {
@@ -120,198 +267,119 @@ Rollout& RolloutCollector::collect(Policy& policy, double alpha, int steps, cons
   }
   rollout_.pair_alpha.assign(steps, 0.0);
   if (hooks.old_policy != nullptr) rollout_.q_old.resize(steps);
-  const std::size_t metrics = slots_.front()->env->metricNames().size();
-  rollout_.slices.clear();
-  for (int i = 0, begin = 0; i < envs; ++i) {
-    EnvSlot& slot = *slots_[i];
-    slot.begin = begin;
-    slot.end = begin + steps / envs + (i < steps % envs ? 1 : 0);
-    begin = slot.end;
-    rollout_.slices.emplace_back(slot.begin, slot.end);
-    slot.finished.clear();
-    slot.metric_sums.assign(metrics, 0.0);
-    slot.divergences = 0;
-    slot.error = nullptr;
-    slot.raw_action.resize(policy.actionSize());
-    buffer.cut[slot.end - 1] = i + 1 < envs ? 1 : 0;
-    if (i > 0) {
-      if (slot.policy == nullptr) {
-        slot.policy = std::make_unique<Policy>(policy);
-      } else {
-        *slot.policy = policy;
-      }
-      if (hooks.old_policy != nullptr && slot.old_policy == nullptr)
-        slot.old_policy = std::make_unique<Policy>(*hooks.old_policy);
-      slot.observations.resize(policy.observationSize(), slot.end - slot.begin);
-      slot.observed = 0;
-      slot.observation_states.clear();
-    }
-  }
-  auto run = [&](EnvSlot& slot) {
-    try {
-      collectSlice(slot, slot.index == 0 ? policy : *slot.policy, alpha, hooks);
-    } catch (...) {
-      slot.error = std::current_exception();
-    }
+  const std::size_t metrics = slots_.front()->env().metricNames().size();
+  const auto reset = [&](RolloutSlice& slice, int begin, int end) {
+    slice.reset(begin, end, policy.inputSize(), policy.actionSize(), policy.observationSize(), metrics,
+                hooks.old_policy != nullptr);
   };
-  if (envs == 1) {
-    run(*slots_[0]);
-  } else {
-    std::vector<std::thread> threads;
-    threads.reserve(envs - 1);
-    for (int i = 1; i < envs; ++i) threads.emplace_back(run, std::ref(*slots_[i]));
-    run(*slots_[0]);
-    for (auto& thread : threads) thread.join();
+  rollout_.slices.clear();
+  std::vector<std::pair<int, int>> remote_bounds;
+  for (int i = 0, begin = 0; i < slots; ++i) {
+    const int end = begin + steps / slots + (i < steps % slots ? 1 : 0);
+    rollout_.slices.emplace_back(begin, end);
+    if (i < local) {
+      reset(slices_[i], begin, end);
+    } else {
+      remote_bounds.emplace_back(begin, end);
+    }
+    begin = end;
   }
-  for (const auto& slot : slots_) {
-    if (slot->error) std::rethrow_exception(slot->error);
+  // The remote workers get the policy as it is before any step: env 0 updates its normaliser.
+  std::unique_ptr<Policy> start_policy;
+  if (local < slots) {
+    start_policy = std::make_unique<Policy>(policy);
+    remote_->request(policy, alpha, remote_bounds, hooks.record_observation_states);
   }
+  for (int i = 1; i < local; ++i) {
+    if (policy_copies_[i] == nullptr) {
+      policy_copies_[i] = std::make_unique<Policy>(policy);
+    } else {
+      *policy_copies_[i] = policy;
+    }
+    if (hooks.old_policy != nullptr && old_copies_[i] == nullptr)
+      old_copies_[i] = std::make_unique<Policy>(*hooks.old_policy);
+  }
+  const auto old = [&](int i) { return i == 0 ? hooks.old_policy : old_copies_[i].get(); };
+  std::vector<std::function<void()>> jobs(local);
+  for (int i = 0; i < local; ++i) {
+    jobs[i] = [&, i] {
+      slots_[i]->collect(i == 0 ? policy : *policy_copies_[i], alpha, hooks, old(i), i > 0, slices_[i]);
+    };
+  }
+  runLocal(jobs);
+
+  if (local < slots) {
+    std::vector<RolloutSlice> remote(slots - local);
+    std::vector<bool> arrived(remote.size(), false);
+    remote_->await(remote, arrived);
+    // A slice that did not arrive is collected here, round robin over the local envs, each with
+    // the policy the worker would have used.
+    std::vector<std::vector<int>> missing(local);
+    for (std::size_t k = 0; k < remote.size(); ++k) {
+      const int slot = local + static_cast<int>(k);
+      if (arrived[k]) {
+        slices_[slot] = std::move(remote[k]);
+      } else {
+        reset(slices_[slot], remote_bounds[k].first, remote_bounds[k].second);
+        missing[slices_collected_locally_++ % local].push_back(slot);
+      }
+    }
+    for (int i = 0; i < local; ++i) {
+      jobs[i] = [&, i] {
+        for (int slot : missing[i]) {
+          Policy worker_policy = *start_policy;
+          slots_[i]->collect(worker_policy, alpha, hooks, old(i), true, slices_[slot]);
+        }
+      };
+    }
+    runLocal(jobs);
+  }
+
   buffer.size = steps;
-  // Merge in env order (deterministic for a fixed seed and number of envs).
+  // Merge in slot order (deterministic for a fixed seed and number of slots).
   rollout_.episodes.clear();
   rollout_.metric_sums.assign(metrics, 0.0);
   rollout_.divergences = 0;
   rollout_.estimate_steps = 0;
   rollout_.estimate_return = std::numeric_limits<double>::quiet_NaN();
-  for (auto& slot : slots_) {
-    rollout_.episodes.insert(rollout_.episodes.end(), slot->finished.begin(), slot->finished.end());
-    for (std::size_t k = 0; k < metrics; ++k) rollout_.metric_sums[k] += slot->metric_sums[k];
-    rollout_.divergences += slot->divergences;
-    if (slot->index > 0) {
-      for (int j = 0; j < slot->observed; ++j) policy.normalizer().update(slot->observations.col(j));
-      for (auto& [key, state] : slot->observation_states) observation_states_.emplace(std::move(key), state);
-    }
-  }
+  for (int i = 0; i < slots; ++i) mergeSlice(slices_[i], i, policy);
   return rollout_;
 }
 
-void RolloutCollector::startEpisode(EnvSlot& slot, const Policy* old, const CollectionHooks& hooks) {
-  FinishedEpisode& episode = slot.episode;
-  slot.env->reset(slot.env_rng, slot.step);
-  slot.need_reset = false;
-  episode.env_return = 0.0;
-  episode.discounted_return = 0.0;
-  episode.length = 0;
-  slot.discount = 1.0;
-  episode.id = ++slot.episodes_started * numEnvs() + slot.index;
-  if (hooks.old_value_at_start) {
-    old->makeInputs(slot.step.observation, slot.old_input);
-    episode.old_start_value = old->value(slot.old_input);
-  }
-  if (hooks.draw_alpha) episode.alpha = hooks.draw_alpha(slot.alpha_rng);
-}
-
-void RolloutCollector::collectSlice(EnvSlot& slot, Policy& policy, double alpha,
-                                    const CollectionHooks& hooks) {
-  const Policy* old = hooks.old_policy == nullptr ? nullptr
-                      : slot.index == 0           ? hooks.old_policy
-                                                  : slot.old_policy.get();
-  const bool normalize = policy.config().normalize_observations;
-  for (int t = slot.begin; t < slot.end; ++t) {
-    if (slot.need_reset) startEpisode(slot, old, hooks);
-    if (normalize) {
-      policy.normalizer().update(slot.step.observation);
-      if (slot.index > 0) slot.observations.col(slot.observed++) = slot.step.observation;
-    }
-    if (hooks.record_observation_states && slot.step.discrete_state >= 0) {
-      if (slot.index == 0) {
-        observation_states_.emplace(observationKey(slot.step.observation), slot.step.discrete_state);
-      } else {
-        slot.observation_states.emplace_back(observationKey(slot.step.observation), slot.step.discrete_state);
-      }
-    }
-    const double input_alpha = hooks.draw_alpha ? slot.episode.alpha : alpha;
-    collectStep(slot, t, policy, input_alpha, old, hooks);
-  }
-  // Bootstrap values of the slice's non-final steps.
+// Copies slot's slice into the rollout and its normaliser observations into `policy`.
+void RolloutCollector::mergeSlice(RolloutSlice& slice, int slot, Policy& policy) {
   RolloutBuffer& buffer = rollout_.buffer;
-  for (int t = slot.begin; t < slot.end; ++t) {
-    if (buffer.episodeEnds(t)) continue;
-    if (t + 1 < slot.end) {
-      buffer.next_values[t] = buffer.values[t + 1];
-    } else {
-      const double input_alpha = hooks.draw_alpha ? slot.episode.alpha : alpha;
-      policy.makeInputs(slot.step.observation, input_alpha, slot.step_input);
-      buffer.next_values[t] = static_cast<float>(policy.value(slot.step_input));
-    }
-  }
-}
-
-// Acts in slot's env and stores step t: the policy's sample, the rewards, the episode's end.
-void RolloutCollector::collectStep(EnvSlot& slot, int t, Policy& policy, double input_alpha,
-                                   const Policy* old, const CollectionHooks& hooks) {
-  RolloutBuffer& buffer = rollout_.buffer;
-  FinishedEpisode& episode = slot.episode;
-  policy.makeInputs(slot.step.observation, input_alpha, slot.step_input);
-  double log_prob = 0.0, value = 0.0;
-  policy.act(slot.step_input, slot.policy_rng, false, slot.env_action, slot.raw_action, log_prob, value);
-  buffer.inputs.col(t) = slot.step_input.col(0);
-  buffer.actions.col(t) = slot.raw_action;
-  buffer.log_probs[t] = static_cast<float>(log_prob);
-  buffer.values[t] = static_cast<float>(value);
-  buffer.discrete_states[t] = slot.step.discrete_state;
-  buffer.episode_ids[t] = episode.id;
-  rollout_.pair_alpha[t] = episode.alpha;
-
-  slot.env->step(slot.env_action, slot.step);
-  ++episode.length;
-  const double reward = slot.step.reward;
-  double learning_reward = reward;
-  if (hooks.reward_bonus) learning_reward += hooks.reward_bonus(slot.step);
-  buffer.rewards[t] = static_cast<float>(learning_reward);
-  buffer.env_rewards[t] = static_cast<float>(reward);
-  episode.env_return += reward;
-  episode.discounted_return += slot.discount * reward;
-  slot.discount *= gamma_;
-  for (std::size_t k = 0; k < slot.metric_sums.size() && k < slot.step.metrics.size(); ++k) {
-    slot.metric_sums[k] += slot.step.metrics[k];
-  }
-  if (slot.step.diverged) ++slot.divergences;
-  const bool terminated = slot.step.terminated || slot.step.diverged;
-  const bool truncated = !terminated && (slot.step.truncated ||
-                                         (max_episode_steps_ > 0 && episode.length >= max_episode_steps_));
-  buffer.terminated[t] = terminated;
-  buffer.truncated[t] = truncated;
-  buffer.next_values[t] = 0.0f;
-  if (truncated) {
-    policy.makeInputs(slot.step.observation, input_alpha, slot.step_input);
-    buffer.next_values[t] = static_cast<float>(policy.value(slot.step_input));
-  }
-  if (old != nullptr) {
-    // Q_old(s,a) = r + gamma V_old(s'): the old critic with the old (frozen) normaliser.
-    double next_value = 0.0;
-    if (!terminated) {
-      old->makeInputs(slot.step.observation, slot.old_input);
-      next_value = old->value(slot.old_input);
-    }
-    rollout_.q_old[t] = static_cast<float>(reward + gamma_ * next_value);
-  }
-  if (terminated || truncated) {
-    slot.finished.push_back(episode);
-    slot.need_reset = true;
-  }
+  const RolloutBuffer& steps = slice.steps;
+  const int b = slice.begin, n = slice.size();
+  buffer.inputs.middleCols(b, n) = steps.inputs.leftCols(n);
+  buffer.actions.middleCols(b, n) = steps.actions.leftCols(n);
+  buffer.log_probs.segment(b, n) = steps.log_probs.head(n);
+  buffer.values.segment(b, n) = steps.values.head(n);
+  buffer.rewards.segment(b, n) = steps.rewards.head(n);
+  buffer.env_rewards.segment(b, n) = steps.env_rewards.head(n);
+  buffer.next_values.segment(b, n) = steps.next_values.head(n);
+  std::copy_n(steps.terminated.begin(), n, buffer.terminated.begin() + b);
+  std::copy_n(steps.truncated.begin(), n, buffer.truncated.begin() + b);
+  std::copy_n(steps.discrete_states.begin(), n, buffer.discrete_states.begin() + b);
+  std::copy_n(steps.episode_ids.begin(), n, buffer.episode_ids.begin() + b);
+  std::fill_n(buffer.cut.begin() + b, n, 0);
+  buffer.cut[b + n - 1] = slot + 1 < numEnvs() ? 1 : 0;
+  std::copy_n(slice.pair_alpha.begin(), n, rollout_.pair_alpha.begin() + b);
+  if (slice.q_old.size() == n) rollout_.q_old.segment(b, n) = slice.q_old;
+  rollout_.episodes.insert(rollout_.episodes.end(), slice.finished.begin(), slice.finished.end());
+  for (std::size_t k = 0; k < rollout_.metric_sums.size() && k < slice.metric_sums.size(); ++k)
+    rollout_.metric_sums[k] += slice.metric_sums[k];
+  rollout_.divergences += slice.divergences;
+  for (int j = 0; j < slice.observed; ++j) policy.normalizer().update(slice.observations.col(j));
+  for (auto& [key, state] : slice.observation_states) observation_states_.emplace(std::move(key), state);
 }
 
 void RolloutCollector::save(nn::Checkpoint& checkpoint, const std::string& prefix) const {
-  for (const auto& slot : slots_) {
-    const std::string p = prefix + std::to_string(slot->index) + "/";
-    saveRng(checkpoint, p + "env_rng", slot->env_rng);
-    saveRng(checkpoint, p + "policy_rng", slot->policy_rng);
-    saveRng(checkpoint, p + "alpha_rng", slot->alpha_rng);
-    checkpoint.setMeta(p + "episodes_started", std::to_string(slot->episodes_started));
-  }
+  for (const auto& slot : slots_) slot->save(checkpoint, prefix + std::to_string(slot->slot()) + "/");
 }
 
 void RolloutCollector::load(const nn::Checkpoint& checkpoint, const std::string& prefix) {
-  for (auto& slot : slots_) {
-    const std::string p = prefix + std::to_string(slot->index) + "/";
-    slot->need_reset = true;
-    if (!checkpoint.hasMeta(p + "env_rng")) continue;  // written before the streams were saved
-    loadRng(checkpoint, p + "env_rng", slot->env_rng);
-    loadRng(checkpoint, p + "policy_rng", slot->policy_rng);
-    loadRng(checkpoint, p + "alpha_rng", slot->alpha_rng);
-    slot->episodes_started = static_cast<long long>(checkpoint.metaDouble(p + "episodes_started"));
-  }
+  for (auto& slot : slots_) slot->load(checkpoint, prefix + std::to_string(slot->slot()) + "/");
 }
 
 }  // namespace rcbc::rl

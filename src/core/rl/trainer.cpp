@@ -50,16 +50,16 @@ Trainer::Trainer(envs::Env& env, const TrainerConfig& config,
     : Trainer(std::vector<envs::Env*>{&env}, config, demonstrations) {}
 
 Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& config,
-                 const data::DemonstrationDataset* demonstrations)
+                 const data::DemonstrationDataset* demonstrations, RemoteSlices* remote)
     : env_(firstEnv(envs)), config_(config), no_multiplier_(1, config.rcbc.lagrange) {
   const AlgorithmEntry& entry = AlgorithmRegistry::instance().find(config_.algorithm);
   if (entry.needs_demonstrations && (demonstrations == nullptr || demonstrations->empty())) {
     throw std::invalid_argument("Trainer: algorithm " + entry.name +
                                 " needs a non-empty demonstration dataset");
   }
-  checkConfig(config_, static_cast<int>(envs.size()));
+  checkConfig(config_, static_cast<int>(envs.size()) + (remote != nullptr ? remote->count() : 0));
   collector_ = std::make_unique<RolloutCollector>(envs, config_.seed, config_.ppo.gamma,
-                                                  config_.ppo.max_episode_steps);
+                                                  config_.ppo.max_episode_steps, remote);
   batch_rng_.seed(deriveSeed(config_.seed, 4));
   Rng init_rng(deriveSeed(config_.seed, 3));
   policy_ = Policy(env_.observationSpace(), env_.actionSpace(), config_.policy, init_rng);
@@ -82,6 +82,7 @@ Trainer::Trainer(const std::vector<envs::Env*>& envs, const TrainerConfig& confi
   alpha_ = config_.rcbc.alpha;
   policy_.setAlpha(alpha_);
   hooks_ = algorithm_->collectionHooks();
+  collector_->checkHooks(hooks_);
   update_ = PpoUpdate(policy_.numParameters(), config_.ppo);
   if (config_.ppo.normalize_rewards)
     return_normalizer_ = std::make_unique<ReturnNormalizer>(numEnvs(), config_.ppo.gamma);
