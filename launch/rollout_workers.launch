@@ -17,7 +17,7 @@
     <rosparam command="load" file="$(find rcbc)/config/train_$(arg config).yaml"/>
     <param name="package_dir" value="$(find rcbc)"/>
     <param name="index" type="int" value="$(arg index)"/>
-    <param name="trainer" value="$(arg trainer)"/>
+    <param name="trainer_name" value="$(arg trainer)"/>
     <param name="batch_steps" type="int" value="$(arg batch_steps)"/>
     <param if="$(eval config == 'torcs')" name="env_options/port" type="int" value="$(arg port)"/>
   </node>

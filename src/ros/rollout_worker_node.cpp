@@ -21,7 +21,7 @@ RolloutWorkerParameters readRolloutWorkerParameters(const ros::NodeHandle& nh) {
         "parameter " + nh.resolveName("index") +
         " is not set: give each worker its index, 0 .. the trainer's ~remote_workers - 1");
   readInRange(nh, "index", p.index, 0, 1023, "", "the launch file");
-  p.trainer = readParameter(nh, "trainer", p.trainer);
+  p.trainer_name = readParameter(nh, "trainer_name", p.trainer_name);
   p.env = readParameter(nh, "env", p.env);
   p.env_options = readEnvOptions(nh);
   p.package_dir = readParameter(nh, "package_dir", std::string());
@@ -43,7 +43,7 @@ RolloutWorkerNode::RolloutWorkerNode(ros::NodeHandle nh, ros::NodeHandle private
     throw std::invalid_argument("parameter " + private_nh_.resolveName("env") + " / " +
                                 private_nh_.resolveName("env_options") + ": " + e.what());
   }
-  const std::string trainer = nh_.resolveName(params_.trainer);
+  const std::string trainer = nh_.resolveName(params_.trainer_name);
   // Enough queue for every batch of a slice: they are published in one burst.
   rollout_pub_ = nh_.advertise<rcbc::RolloutBatch>(trainer + "/rollout", 1000);
   join_client_ = nh_.serviceClient<rcbc::JoinRollout>(trainer + "/join_rollout");
@@ -85,7 +85,7 @@ bool RolloutWorkerNode::join() {
     first_version_ = r.first_version;
     joined_ = true;
     ROS_INFO("rollout_worker %d: joined %s as slot %d of %d, collecting from policy version %llu",
-             params_.index, nh_.resolveName(params_.trainer).c_str(), r.slot, r.num_slots,
+             params_.index, nh_.resolveName(params_.trainer_name).c_str(), r.slot, r.num_slots,
              static_cast<unsigned long long>(r.first_version));
     return true;
   }

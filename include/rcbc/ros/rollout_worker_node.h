@@ -1,12 +1,12 @@
 #pragma once
 // RolloutWorkerNode (rollout_worker_node): collects slices of trainer_node's iterations on its
-// own env, in another process or on another host. It joins the trainer (<trainer>/join_rollout),
-// then for every <trainer>/policy broadcast that lists it takes the parameters and normaliser
-// statistics, collects its steps with the streams of its slot (rcbc::rl::SliceCollector) and
-// publishes them on <trainer>/rollout in batches tagged with the policy version. A broadcast
-// that leaves it out (it was dropped: too slow, or restarted) or comes from a new trainer
-// process makes it join again. Callbacks run one at a time (ros::spin); a collection blocks
-// the next broadcast, which is what the trainer's ~worker_timeout is for.
+// own env, in another process or on another host. It joins the trainer T (~trainer_name) through
+// T/join_rollout, then for every T/policy broadcast that lists it takes the parameters and
+// normaliser statistics, collects its steps with the streams of its slot
+// (rcbc::rl::SliceCollector) and publishes them on T/rollout in batches tagged with the policy
+// version. A broadcast that leaves it out (it was dropped: too slow, or restarted) or comes from
+// a new trainer process makes it join again. Callbacks run one at a time (ros::spin); a
+// collection blocks the next broadcast, which is what the trainer's ~worker_timeout is for.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -22,9 +22,9 @@
 namespace rcbc_ros {
 
 struct RolloutWorkerParameters {
-  int index = -1;                   // ~index (required): 0 .. the trainer's ~remote_workers - 1
-  std::string trainer = "trainer";  // ~trainer: the trainer node's name (its topics and service)
-  std::string env = "gridworld";    // ~env, ~env_options: as the trainer's (torcs: its own port)
+  int index = -1;                        // ~index (required): 0 .. the trainer's ~remote_workers - 1
+  std::string trainer_name = "trainer";  // ~trainer_name: the trainer node (its topics and service)
+  std::string env = "gridworld";         // ~env, ~env_options: as the trainer's (torcs: its own port)
   rcbc::envs::EnvOptions env_options;
   std::string package_dir;  // ~package_dir: base of relative paths
   int batch_steps = 1024;   // ~batch_steps: steps per RolloutBatch message
