@@ -150,9 +150,9 @@ if(RCBC_CORE_ONLY OR CATKIN_ENABLE_TESTING)
 
   file(GLOB RCBC_BENCHES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/bench/*.cpp)
   if(RCBC_CORE_ONLY)
-    # test/bench/ros_*.cpp (and policy_latency.cpp) talk to a
+    # test/bench/ros_*.cpp (and policy_latency.cpp, remote_collection.cpp) talk to a
     # roscore: catkin builds only.
-    list(FILTER RCBC_BENCHES EXCLUDE REGEX "/(ros_[^/]*|policy_latency)\\.cpp$")
+    list(FILTER RCBC_BENCHES EXCLUDE REGEX "/(ros_[^/]*|policy_latency|remote_collection)\\.cpp$")
   endif()
   foreach(src ${RCBC_BENCHES})
     get_filename_component(name ${src} NAME_WE)
