@@ -18,5 +18,5 @@ uint32 remote_workers_joined      # workers asked for a slice of the next iterat
 uint64 worker_joins               # joins accepted (first ones and rejoins)
 uint64 workers_dropped            # slices given up on (no complete slice within ~worker_timeout, or the worker restarted)
 uint64 slices_collected_locally   # remote slices the trainer's own envs collected instead
-uint64 stale_batches              # rollout batches refused: collected with an older policy version
+uint64 stale_batches              # rollout batches refused: collected with an older policy version, or too late
 uint64 refused_batches            # rollout batches refused: not asked for, or not fitting the slice

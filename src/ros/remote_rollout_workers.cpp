@@ -118,18 +118,22 @@ void RemoteRolloutWorkers::request(const Policy& policy, double alpha,
 
 void RemoteRolloutWorkers::batchCallback(const rcbc::RolloutBatch::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (msg->session != session_ || msg->version < version_) {
+  Worker* w = msg->worker >= 0 && msg->worker < count() ? &workers_[msg->worker] : nullptr;
+  // A worker collects only versions that asked it: an older version, or the current one after
+  // its slice was given up on, is late work of a stalled worker (or of another trainer process).
+  const bool stale = msg->session != session_ || msg->version < version_ ||
+                     (w != nullptr && msg->version == version_ && !w->asked);
+  if (stale) {
     ++counts_.stale_batches;
     ROS_WARN_THROTTLE(5.0,
                       "trainer: refused a rollout batch of worker %d collected with policy version %llu%s "
-                      "(current %llu); %lld stale batches so far",
+                      "(current %llu, given up on for it); %lld stale batches so far",
                       msg->worker, static_cast<unsigned long long>(msg->version),
                       msg->session != session_ ? " of another trainer process" : "",
                       static_cast<unsigned long long>(version_), counts_.stale_batches);
     return;
   }
-  Worker* w = msg->worker >= 0 && msg->worker < count() ? &workers_[msg->worker] : nullptr;
-  if (w == nullptr || msg->version != version_ || !w->asked || w->assembly.complete()) {
+  if (w == nullptr || msg->version != version_ || w->assembly.complete()) {
     ++counts_.refused_batches;
     ROS_WARN_THROTTLE(5.0, "trainer: refused a rollout batch of worker %d (version %llu): not asked for it",
                       msg->worker, static_cast<unsigned long long>(msg->version));

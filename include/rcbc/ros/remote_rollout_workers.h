@@ -6,8 +6,9 @@
 //     for a slice from the next iteration on.
 //   - ~policy (rcbc/PolicyBroadcast, latched): at the start of each iteration the parameters and
 //     normaliser statistics, a new version number, and which joined worker collects which steps.
-//   - ~rollout (rcbc/RolloutBatch): the slices, in batches tagged with the version. A batch of
-//     another version, or from a worker not asked, is refused and counted.
+//   - ~rollout (rcbc/RolloutBatch): the slices, in batches tagged with the version. A batch of an
+//     older version (or of the current one after its slice was given up on) is refused as stale,
+//     one not asked for or not fitting as refused; both are counted.
 // A worker whose slice is not complete worker_timeout seconds after the broadcast is dropped
 // for the iteration (logged, counted; the trainer's own envs collect its slice) and must join
 // again, which it does when the next broadcast leaves it out.
