@@ -19,6 +19,22 @@ long long wireBytes(const M& msg) {
 
 }  // namespace
 
+RemoteWorkersOptions remoteWorkersOptions(const rcbc::rl::TrainerConfig& config, const rcbc::envs::Env& env,
+                                          int local_envs, int remote_workers, double worker_timeout) {
+  RemoteWorkersOptions o;
+  o.local_envs = local_envs;
+  o.remote_workers = remote_workers;
+  o.worker_timeout = worker_timeout;
+  o.seed = config.seed;
+  o.gamma = config.ppo.gamma;
+  o.max_episode_steps = config.ppo.max_episode_steps;
+  o.env = env.name();
+  o.observation_size = env.observationSpace().size;
+  o.action_size = env.actionSpace().vectorSize();
+  o.metrics = env.metricNames().size();
+  return o;
+}
+
 RemoteRolloutWorkers::RemoteRolloutWorkers(ros::NodeHandle private_nh, const RemoteWorkersOptions& options)
     : options_(options), workers_(options.remote_workers) {
   // A new trainer process has a new session: workers of an earlier one join again.

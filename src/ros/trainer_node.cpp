@@ -320,18 +320,9 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   std::vector<rcbc::envs::Env*> envs{env_.get()};
   for (auto& e : extra_envs_) envs.push_back(e.get());
   if (params_.remote_workers > 0) {
-    RemoteWorkersOptions o;
-    o.local_envs = params_.num_workers;
-    o.remote_workers = params_.remote_workers;
-    o.worker_timeout = params_.worker_timeout;
-    o.seed = config_.seed;
-    o.gamma = config_.ppo.gamma;
-    o.max_episode_steps = config_.ppo.max_episode_steps;
-    o.env = env_->name();
-    o.observation_size = env_->observationSpace().size;
-    o.action_size = env_->actionSpace().vectorSize();
-    o.metrics = env_->metricNames().size();
-    remote_workers_ = std::make_unique<RemoteRolloutWorkers>(private_nh_, o);
+    remote_workers_ = std::make_unique<RemoteRolloutWorkers>(
+        private_nh_, remoteWorkersOptions(config_, *env_, params_.num_workers, params_.remote_workers,
+                                          params_.worker_timeout));
   }
   try {
     trainer_ = std::make_unique<rcbc::rl::Trainer>(

@@ -161,21 +161,11 @@ Figures remote(const std::string& env, int workers, int iterations, const fs::pa
   }
   auto env0 = rcbc::envs::makeEnv(env, envOptions(env, 0), RCBC_SOURCE_DIR);
   const rcbc::rl::TrainerConfig cfg = config(env);
-  rcbc_ros::RemoteWorkersOptions o;
-  o.local_envs = 1;
-  o.remote_workers = workers;
-  o.worker_timeout = 120;
-  o.seed = cfg.seed;
-  o.gamma = cfg.ppo.gamma;
-  o.max_episode_steps = cfg.ppo.max_episode_steps;
-  o.env = env0->name();
-  o.observation_size = env0->observationSpace().size;
-  o.action_size = env0->actionSpace().vectorSize();
-  o.metrics = env0->metricNames().size();
   Figures f;
   {
     ros::NodeHandle private_nh("~");
-    rcbc_ros::RemoteRolloutWorkers remote_workers(private_nh, o);
+    rcbc_ros::RemoteRolloutWorkers remote_workers(
+        private_nh, rcbc_ros::remoteWorkersOptions(cfg, *env0, 1, workers, 120));
     rcbc::rl::Trainer trainer({env0.get()}, cfg, nullptr, &remote_workers);
     remote_workers.setPolicyLayout(trainer.policy());
     if (remote_workers.waitForJoins(60) < workers)

@@ -25,7 +25,9 @@
 #include <rcbc/JoinRollout.h>
 #include <rcbc/RolloutBatch.h>
 
+#include "rcbc/envs/env.h"
 #include "rcbc/rl/rollout_collector.h"
+#include "rcbc/rl/trainer_config.h"
 #include "rcbc/ros/rollout_messages.h"
 
 namespace rcbc_ros {
@@ -42,6 +44,10 @@ struct RemoteWorkersOptions {
   int action_size = 0;
   std::size_t metrics = 0;  // the env's metric count
 };
+
+// The options of a trainer with `local_envs` envs (env 0: `env`) and `remote_workers` workers.
+RemoteWorkersOptions remoteWorkersOptions(const rcbc::rl::TrainerConfig& config, const rcbc::envs::Env& env,
+                                          int local_envs, int remote_workers, double worker_timeout);
 
 // Counters for ~status, since the start.
 struct RemoteWorkersCounts {
