@@ -36,8 +36,8 @@ TEST(RemoteWorkersStale, StalledWorkersLateSliceIsRefusedAndItJoinsAgain) {
       90))
       << worker.output();
   const rcbc::TrainingStatus before = last();
-  // Stopped 0.1 s after a broadcast asked it for a slice: it is collecting (a slice takes a few
-  // tenths of a second), so it has a slice of that version to send when it continues.
+  // Stopped 0.05 s after a broadcast asked it for a slice: it is collecting (a slice takes 0.3 s
+  // or more), so it has a slice of that version to send when it continues.
   std::atomic<bool> asked{false};
   ros::Subscriber policy = nh.subscribe<rcbc::PolicyBroadcast>(
       "/trainer/policy", 10,
@@ -45,7 +45,7 @@ TEST(RemoteWorkersStale, StalledWorkersLateSliceIsRefusedAndItJoinsAgain) {
   ros::WallDuration(1.0).sleep();  // connected, and the latched broadcast of the running iteration is in
   asked = false;
   ASSERT_TRUE(waitUntil([&] { return asked.load(); }, 30));
-  ros::WallDuration(0.1).sleep();
+  ros::WallDuration(0.05).sleep();
   worker.signalGroup(SIGSTOP);
   ASSERT_TRUE(statuses.waitFor(
       [&](const auto& s) { return s.back().workers_dropped == before.workers_dropped + 1; }, 30));
