@@ -10,6 +10,8 @@
 //   - ~set_alpha (rcbc/SetAlpha): a finite alpha within [~alpha_min, ~alpha_max] is applied from
 //     the next iteration (Trainer::setAlpha) and mirrored to ~alpha; anything else is refused
 //     and changes nothing.
+//   - ~remote_workers > 0: rollout_worker_node processes collect the slots after the local envs
+//     (RemoteRolloutWorkers: ~join_rollout, ~policy, ~rollout; see docs/design.md).
 // Threads: training runs in the thread that calls run(); an AsyncSpinner (one thread, started
 // by run()) serves ~set_alpha at once, so a caller never waits for an iteration to end. The
 // service only records the request under mutex_; run() applies it between iterations, the
