@@ -37,8 +37,9 @@ set(RCBC_ROS_COMPONENTS roscpp rosbag std_msgs geometry_msgs nav_msgs diagnostic
 
 if(NOT RCBC_CORE_ONLY)
   find_package(catkin REQUIRED COMPONENTS ${RCBC_ROS_COMPONENTS} message_generation)
-  add_message_files(FILES VehicleState.msg VehicleCommand.msg Transition.msg TrainingStatus.msg PolicyStatus.msg)
-  add_service_files(FILES SetAlpha.srv)
+  add_message_files(FILES VehicleState.msg VehicleCommand.msg Transition.msg TrainingStatus.msg PolicyStatus.msg
+    PolicyBroadcast.msg RolloutBatch.msg FinishedEpisode.msg)
+  add_service_files(FILES SetAlpha.srv JoinRollout.srv)
   generate_messages(DEPENDENCIES std_msgs)
   catkin_package(
     INCLUDE_DIRS include
@@ -149,9 +150,9 @@ if(RCBC_CORE_ONLY OR CATKIN_ENABLE_TESTING)
 
   file(GLOB RCBC_BENCHES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/bench/*.cpp)
   if(RCBC_CORE_ONLY)
-    # test/bench/ros_*.cpp (and policy_latency.cpp) talk to a
+    # test/bench/ros_*.cpp (and policy_latency.cpp, remote_collection.cpp) talk to a
     # roscore: catkin builds only.
-    list(FILTER RCBC_BENCHES EXCLUDE REGEX "/(ros_[^/]*|policy_latency)\\.cpp$")
+    list(FILTER RCBC_BENCHES EXCLUDE REGEX "/(ros_[^/]*|policy_latency|remote_collection)\\.cpp$")
   endif()
   foreach(src ${RCBC_BENCHES})
     get_filename_component(name ${src} NAME_WE)

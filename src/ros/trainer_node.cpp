@@ -39,6 +39,7 @@ namespace {
 
 constexpr const char* kWhere = "config/train_*.yaml or the launch file";
 constexpr int kMaxWorkers = 16;
+constexpr int kMaxRemoteWorkers = 256;
 
 std::string xmlRpcScalar(XmlRpc::XmlRpcValue& v, const std::string& name) {
   std::ostringstream os;
@@ -154,6 +155,18 @@ std::vector<std::string> expandDemonstrationPaths(const std::vector<std::string>
   return out;
 }
 
+std::map<std::string, std::string> readEnvOptions(const ros::NodeHandle& nh) {
+  std::map<std::string, std::string> options;
+  if (!nh.hasParam("env_options")) return options;
+  XmlRpc::XmlRpcValue v;
+  nh.getParam("env_options", v);
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeStruct)
+    throw std::invalid_argument("parameter " + nh.resolveName("env_options") +
+                                " must be a map of env options");
+  flatten(v, "", nh.resolveName("env_options"), options);
+  return options;
+}
+
 TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
   TrainerNodeParameters p;
   p.package_dir = readParameter(nh, "package_dir", std::string());
@@ -162,14 +175,7 @@ TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
     p.package_dir = dir ? dir : fs::current_path().string();
   }
   p.env = readParameter(nh, "env", p.env);
-  if (nh.hasParam("env_options")) {
-    XmlRpc::XmlRpcValue v;
-    nh.getParam("env_options", v);
-    if (v.getType() != XmlRpc::XmlRpcValue::TypeStruct)
-      throw std::invalid_argument("parameter " + nh.resolveName("env_options") +
-                                  " must be a map of env options");
-    flatten(v, "", nh.resolveName("env_options"), p.env_options);
-  }
+  p.env_options = readEnvOptions(nh);
   p.algorithm = readParameter(nh, "algorithm", p.algorithm);
   if (nh.hasParam("trainer")) {
     XmlRpc::XmlRpcValue v;
@@ -238,6 +244,8 @@ TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh) {
   readInRange(nh, "eval_episodes", p.eval_episodes, 1, 1000, "episodes per alpha", kWhere);
   p.eval_alphas = readParameter(nh, "eval_alphas", p.eval_alphas);
   for (double a : p.eval_alphas) requireInRange(nh, "eval_alphas", a, 0.0, 1e6, "(each alpha)", kWhere);
+  readInRange(nh, "remote_workers", p.remote_workers, 0, kMaxRemoteWorkers, "", kWhere);
+  readInRange(nh, "worker_timeout", p.worker_timeout, 0.1, 86400.0, "s", kWhere);
   return p;
 }
 
@@ -318,8 +326,28 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
                                 private_nh_.resolveName("demonstrations") + " to usable bags");
   std::vector<rcbc::envs::Env*> envs{env_.get()};
   for (auto& e : extra_envs_) envs.push_back(e.get());
-  trainer_ =
-      std::make_unique<rcbc::rl::Trainer>(envs, config_, has_demonstrations_ ? &demonstrations_ : nullptr);
+  if (params_.remote_workers > 0) {
+    remote_workers_ = std::make_unique<RemoteRolloutWorkers>(
+        private_nh_, remoteWorkersOptions(config_, *env_, params_.num_workers, params_.remote_workers,
+                                          params_.worker_timeout));
+  }
+  try {
+    trainer_ = std::make_unique<rcbc::rl::Trainer>(
+        envs, config_, has_demonstrations_ ? &demonstrations_ : nullptr, remote_workers_.get());
+  } catch (const std::invalid_argument& e) {
+    if (!remote_workers_) throw;
+    throw std::invalid_argument("parameter " + private_nh_.resolveName("remote_workers") + " = " +
+                                std::to_string(params_.remote_workers) + ": " + e.what());
+  }
+  if (remote_workers_) {
+    remote_workers_->setPolicyLayout(trainer_->policy());
+    ROS_INFO(
+        "trainer: %d remote rollout worker(s) (slots %d .. %d after %d local env(s)): start "
+        "rollout_worker_node "
+        "with ~index 0 .. %d and this env; each is used from the iteration after it joins",
+        params_.remote_workers, params_.num_workers, params_.num_workers + params_.remote_workers - 1,
+        params_.num_workers, params_.remote_workers - 1);
+  }
   if (!params_.init_checkpoint.empty() && params_.init_mode == "resume") {
     trainer_->load(params_.init_checkpoint);
     ROS_INFO("trainer: resumed from %s at iteration %d", params_.init_checkpoint.c_str(),
@@ -489,6 +517,15 @@ void TrainerNode::publishStatus(const rcbc::rl::IterationStats& s) {
   }
   msg.steps_per_second = s.steps_per_second;
   msg.checkpoint_error = checkpoint_error_;
+  if (remote_workers_) {
+    const RemoteWorkersCounts c = remote_workers_->counts();
+    msg.remote_workers_joined = static_cast<std::uint32_t>(c.joined);
+    msg.worker_joins = static_cast<std::uint64_t>(c.joins);
+    msg.workers_dropped = static_cast<std::uint64_t>(c.dropped);
+    msg.slices_collected_locally = static_cast<std::uint64_t>(trainer_->slicesCollectedLocally());
+    msg.stale_batches = static_cast<std::uint64_t>(c.stale_batches);
+    msg.refused_batches = static_cast<std::uint64_t>(c.refused_batches);
+  }
   status_pub_.publish(msg);
 }
 
@@ -613,6 +650,15 @@ int TrainerNode::run() {
   double total_seconds = 0.0;
   // ~iterations more than the trainer has done (a resumed run continues its count).
   last_iteration_ = params_.iterations ? trainer_->iteration() + params_.iterations : 0;
+  if (remote_workers_) {
+    const int joined = remote_workers_->waitForJoins(params_.worker_timeout);
+    if (joined < params_.remote_workers)
+      ROS_WARN(
+          "trainer: %d of %d rollout worker(s) joined within ~worker_timeout %s s; starting, the trainer's "
+          "own "
+          "envs collect the missing slices until they join",
+          joined, params_.remote_workers, formatNumber(params_.worker_timeout).c_str());
+  }
   while (!stop_requested_ && ros::ok() && (last_iteration_ == 0 || trainer_->iteration() < last_iteration_)) {
     applyPendingAlpha();
     const auto start = std::chrono::steady_clock::now();

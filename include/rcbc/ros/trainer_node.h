@@ -10,6 +10,8 @@
 //   - ~set_alpha (rcbc/SetAlpha): a finite alpha within [~alpha_min, ~alpha_max] is applied from
 //     the next iteration (Trainer::setAlpha) and mirrored to ~alpha; anything else is refused
 //     and changes nothing.
+//   - ~remote_workers > 0: rollout_worker_node processes collect the slots after the local envs
+//     (RemoteRolloutWorkers: ~join_rollout, ~policy, ~rollout; see docs/design.md).
 // Threads: training runs in the thread that calls run(); an AsyncSpinner (one thread, started
 // by run()) serves ~set_alpha at once, so a caller never waits for an iteration to end. The
 // service only records the request under mutex_; run() applies it between iterations, the
@@ -30,6 +32,7 @@
 #include "rcbc/envs/env.h"
 #include "rcbc/rl/checkpoint_selection.h"
 #include "rcbc/rl/trainer.h"
+#include "rcbc/ros/remote_rollout_workers.h"
 
 namespace rcbc_ros {
 
@@ -59,12 +62,18 @@ struct TrainerNodeParameters {
   int eval_every = 0;                 // ~eval_every: iterations between deterministic evaluations (0: none)
   int eval_episodes = 1;              // ~eval_episodes: per evaluated alpha
   std::vector<double> eval_alphas;    // ~eval_alphas: empty: alpha_samples (conditioned) or the run's alpha
+  int remote_workers = 0;             // ~remote_workers: rollout_worker_node slots after the local envs
+  double worker_timeout = 60.0;  // ~worker_timeout (s): a remote slice not complete by then is collected here
 };
 
 // Reads the private parameters of `nh` (a "~" NodeHandle). Throws std::invalid_argument naming
 // the parameter when one is missing, of the wrong type or out of range, and for ~trainer keys
 // that setTrainerOption rejects.
 TrainerNodeParameters readTrainerNodeParameters(const ros::NodeHandle& nh);
+
+// ~env_options of `nh` as makeEnv options (nested maps flattened to dotted keys, lists joined
+// with commas); empty when not set. std::invalid_argument when it is not a map.
+std::map<std::string, std::string> readEnvOptions(const ros::NodeHandle& nh);
 
 // ~demonstrations entries expanded: globs matched (sorted), relative paths taken from
 // package_dir. A glob that matches nothing, or a plain path that does not exist, is kept as
@@ -126,6 +135,7 @@ class TrainerNode {
   std::vector<std::unique_ptr<rcbc::envs::Env>> extra_envs_;  // envs 1 .. ~num_workers - 1
   rcbc::data::DemonstrationDataset demonstrations_;
   bool has_demonstrations_ = false;
+  std::unique_ptr<RemoteRolloutWorkers> remote_workers_;  // ~remote_workers > 0
   std::unique_ptr<rcbc::rl::Trainer> trainer_;
   ros::Publisher status_pub_, checkpoint_pub_;
   ros::ServiceServer set_alpha_srv_;
