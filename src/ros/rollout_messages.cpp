@@ -42,6 +42,29 @@ void readSegment(const std::vector<In>& in, int to, int n, Out& out, const char*
   std::copy(in.begin(), in.end(), out.begin() + to);
 }
 
+// One finished episode each way, field for field.
+rcbc::FinishedEpisode toMsg(const rcbc::rl::FinishedEpisode& e) {
+  rcbc::FinishedEpisode m;
+  m.id = e.id;
+  m.env_return = e.env_return;
+  m.discounted_return = e.discounted_return;
+  m.length = e.length;
+  m.alpha = e.alpha;
+  m.old_start_value = e.old_start_value;
+  return m;
+}
+
+rcbc::rl::FinishedEpisode fromMsg(const rcbc::FinishedEpisode& m) {
+  rcbc::rl::FinishedEpisode e;
+  e.id = m.id;
+  e.env_return = m.env_return;
+  e.discounted_return = m.discounted_return;
+  e.length = m.length;
+  e.alpha = m.alpha;
+  e.old_start_value = m.old_start_value;
+  return e;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> policyLayout(const Policy& policy) {
@@ -113,16 +136,7 @@ std::vector<rcbc::RolloutBatch> sliceBatches(const rcbc::rl::RolloutSlice& slice
       b.states.push_back(state);
     }
     if (b.end == slice.end) {
-      for (const auto& e : slice.finished) {
-        rcbc::FinishedEpisode m;
-        m.id = e.id;
-        m.env_return = e.env_return;
-        m.discounted_return = e.discounted_return;
-        m.length = e.length;
-        m.alpha = e.alpha;
-        m.old_start_value = e.old_start_value;
-        b.finished.push_back(m);
-      }
+      for (const auto& e : slice.finished) b.finished.push_back(toMsg(e));
       b.metric_sums = slice.metric_sums;
       b.divergences = slice.divergences;
     }
@@ -178,16 +192,7 @@ bool SliceAssembly::add(const rcbc::RolloutBatch& b) {
   }
   next_ = b.end;
   if (next_ < slice_.end) return false;
-  for (const auto& m : b.finished) {
-    rcbc::rl::FinishedEpisode e;
-    e.id = m.id;
-    e.env_return = m.env_return;
-    e.discounted_return = m.discounted_return;
-    e.length = m.length;
-    e.alpha = m.alpha;
-    e.old_start_value = m.old_start_value;
-    slice_.finished.push_back(e);
-  }
+  for (const auto& m : b.finished) slice_.finished.push_back(fromMsg(m));
   if (b.metric_sums.size() != slice_.metric_sums.size())
     throw std::invalid_argument("RolloutBatch.metric_sums has " + std::to_string(b.metric_sums.size()) +
                                 " values, the env has " + std::to_string(slice_.metric_sums.size()) +

@@ -380,7 +380,7 @@ TrainerNode::TrainerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
       const std::string path = (fs::path(params_.log_dir) / (params_.run_name + "_eval.csv")).string();
       eval_csv_.open(path);
       if (!eval_csv_) throw std::runtime_error("cannot write the evaluation log " + path + " (~log_dir)");
-      eval_csv_ << "iteration,env_steps,alpha,threshold,return,length,score,best\n" << std::flush;
+      eval_csv_ << rcbc::rl_io::evaluationCsvHeader() << "\n" << std::flush;
     }
   }
 
@@ -605,17 +605,8 @@ void TrainerNode::evaluateAndKeepBest() {
                                 rcbc::deriveSeed(config_.seed, 9), config_.ppo.max_episode_steps);
   last_evaluated_iteration_ = round.iteration;
   const bool best = best_.offer(round);
-  for (std::size_t k = 0; k < round.alphas.size(); ++k) {
-    const rcbc::rl::EvaluationResult& r = round.results[k];
-    double length = 0.0;
-    for (int l : r.lengths) length += l;
-    if (eval_csv_.is_open())
-      eval_csv_ << round.iteration << "," << trainer_->envSteps() << "," << formatNumber(round.alphas[k])
-                << "," << formatNumber(round.thresholds[k]) << "," << formatNumber(round.returns[k]) << ","
-                << formatNumber(length / static_cast<double>(r.lengths.size())) << ","
-                << formatNumber(round.score) << "," << (best ? 1 : 0) << "\n";
-  }
-  eval_csv_ << std::flush;
+  if (eval_csv_.is_open())
+    eval_csv_ << rcbc::rl_io::evaluationCsvRows(round, trainer_->envSteps(), best) << std::flush;
   if (!best) return;
   const std::string path = (fs::path(params_.checkpoint_dir) / (params_.run_name + "_best.ckpt")).string();
   try {

@@ -1,6 +1,7 @@
 #pragma once
 // Deterministic evaluation of a policy: the mode action, seeded env resets.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -17,11 +18,17 @@ struct EvaluationResult {
   std::vector<std::vector<int>> paths;  // [episode] discrete_state after reset, then after each step
   int divergences = 0;
   double meanReturn() const;
+  double meanLength() const;  // NaN when no episode ran
 };
 
 // Runs `episodes` episodes with the deterministic (mode) action; env resets are seeded by seed.
 // max_steps > 0 truncates longer episodes.
 EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episodes, std::uint64_t seed,
                                 int max_steps = 0);
+
+// `evaluate` once with the policy input's alpha at each of `alphas`, in order; the policy's alpha
+// is restored afterwards.
+std::vector<EvaluationResult> evaluateAtAlphas(Policy& policy, const std::vector<double>& alphas,
+                                               const std::function<EvaluationResult()>& evaluate);
 
 }  // namespace rcbc::rl

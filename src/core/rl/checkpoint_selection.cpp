@@ -19,15 +19,13 @@ EvaluationRound evaluateTrainer(Trainer& trainer, const std::vector<double>& alp
                                 std::uint64_t seed, int max_steps) {
   EvaluationRound round;
   round.iteration = trainer.iteration();
-  const double run_alpha = trainer.alpha();
-  for (double alpha : alphas) {
-    trainer.policy().setAlpha(alpha);
-    round.results.push_back(trainer.evaluate(trainer.env(), episodes, seed, max_steps));
-    round.alphas.push_back(alpha);
-    round.returns.push_back(round.results.back().meanReturn());
-    round.thresholds.push_back(trainer.evaluationThreshold(alpha));
+  round.alphas = alphas;
+  round.results = evaluateAtAlphas(
+      trainer.policy(), alphas, [&] { return trainer.evaluate(trainer.env(), episodes, seed, max_steps); });
+  for (std::size_t k = 0; k < alphas.size(); ++k) {
+    round.returns.push_back(round.results[k].meanReturn());
+    round.thresholds.push_back(trainer.evaluationThreshold(alphas[k]));
   }
-  trainer.policy().setAlpha(run_alpha);
   round.score = evaluationScore(round.returns, round.thresholds);
   return round;
 }

@@ -11,6 +11,25 @@ double EvaluationResult::meanReturn() const {
   return s / static_cast<double>(returns.size());
 }
 
+double EvaluationResult::meanLength() const {
+  if (lengths.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double s = 0;
+  for (int l : lengths) s += l;
+  return s / static_cast<double>(lengths.size());
+}
+
+std::vector<EvaluationResult> evaluateAtAlphas(Policy& policy, const std::vector<double>& alphas,
+                                               const std::function<EvaluationResult()>& evaluate) {
+  const double own_alpha = policy.alpha();
+  std::vector<EvaluationResult> results;
+  for (double alpha : alphas) {
+    policy.setAlpha(alpha);
+    results.push_back(evaluate());
+  }
+  policy.setAlpha(own_alpha);
+  return results;
+}
+
 EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episodes, std::uint64_t seed,
                                 int max_steps) {
   EvaluationResult result;

@@ -88,27 +88,24 @@ void RcbcAlgorithm::afterCollection(Rollout& rollout, IterationStats& stats) {
       stats.iteration % config_.estimate_every != 0)
     return;
   const std::uint64_t seed = deriveSeed(deriveSeed(context_.config.seed, 8), stats.iteration);
-  auto estimate = [&]() {
-    const EvaluationResult result = context_.evaluateOnTrainingEnv(config_.estimate_episodes, seed,
-                                                                   context_.config.ppo.max_episode_steps);
+  // Every estimate's steps count towards the iteration.
+  auto evaluate = [&]() {
+    EvaluationResult result = context_.evaluateOnTrainingEnv(config_.estimate_episodes, seed,
+                                                             context_.config.ppo.max_episode_steps);
     for (int length : result.lengths) rollout.estimate_steps += length;
     rollout.divergences += result.divergences;
-    return result.meanReturn();
+    return result;
   };
   if (config_.alpha_samples.empty()) {
-    rollout.estimate_return = estimate();
+    rollout.estimate_return = evaluate().meanReturn();
     return;
   }
   // One estimate per alpha (each alpha's lambda against its own threshold); the mean is reported.
-  Policy& policy = context_.policy;
-  const double run_alpha = policy.alpha();
   double sum = 0.0;
-  for (double alpha : config_.alpha_samples) {
-    policy.setAlpha(alpha);
-    rollout.estimate_alpha_returns.push_back(estimate());
+  for (const EvaluationResult& r : evaluateAtAlphas(context_.policy, config_.alpha_samples, evaluate)) {
+    rollout.estimate_alpha_returns.push_back(r.meanReturn());
     sum += rollout.estimate_alpha_returns.back();
   }
-  policy.setAlpha(run_alpha);
   rollout.estimate_return = sum / static_cast<double>(config_.alpha_samples.size());
 }
 

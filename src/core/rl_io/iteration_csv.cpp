@@ -55,4 +55,17 @@ std::string iterationCsvRow(const Stats& stats) {
   return line;
 }
 
+std::string evaluationCsvHeader() { return "iteration,env_steps,alpha,threshold,return,length,score,best"; }
+
+std::string evaluationCsvRows(const rcbc::rl::EvaluationRound& round, long long env_steps, bool best) {
+  std::string rows;
+  for (std::size_t k = 0; k < round.alphas.size(); ++k) {
+    rows += std::to_string(round.iteration) + "," + std::to_string(env_steps) + "," +
+            csvNumber(round.alphas[k]) + "," + csvNumber(round.thresholds[k]) + "," +
+            csvNumber(round.returns[k]) + "," + csvNumber(round.results[k].meanLength()) + "," +
+            csvNumber(round.score) + "," + (best ? "1" : "0") + "\n";
+  }
+  return rows;
+}
+
 }  // namespace rcbc::rl_io
