@@ -66,8 +66,10 @@ TEST(NanCommand, NonFiniteRefusedOutOfRangeClampedAllCounted) {
   auto applied_sub = nh.subscribe<rcbc::VehicleCommand>(
       "vehicle/applied_command", 100000,
       [&](const rcbc::VehicleCommand::ConstPtr& c) {
+        // Every tick is kept: with two spinner threads an applied command can be handled before
+        // the state callback that marked its tick as bad.
         std::lock_guard<std::mutex> lock(m);
-        if (bad_stamp[kNanSteering] >= 0) applied[c->header.stamp.toSec()] = *c;
+        applied[c->header.stamp.toSec()] = *c;
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   auto diag_sub =
