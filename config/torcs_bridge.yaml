@@ -11,6 +11,7 @@ synchronous: true         # the server waits for every action (our rcbc_scr defa
 handshake_timeout: 10.0   # s (wall): give up identifying after this long, then retry
 receive_timeout: 1.0      # s (wall): no state this long counts as a lost link
 sync_command_wait: 0.02   # s (wall): synchronous mode waits this long for the command answering each state
+answer_spin: 0.0          # s (wall): poll for the answer this long before blocking (drive.launch nodelet:=true: 0.0001)
 real_time_factor: 0.0     # cap on simulated/wall speed (1 = real time, for people); 0 = as fast as possible
 command_timeout: 0.2      # s (simulated): an older command is ignored and the car brakes
 timeout_brake: 1.0        # brake the watchdog applies (0..1)

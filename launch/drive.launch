@@ -62,6 +62,9 @@
       <param name="port" value="$(arg port)"/>
       <param name="real_time_factor" value="$(arg real_time_factor)"/>
       <param name="sync_command_wait" type="double" value="$(arg sync_command_wait)"/>
+      <!-- The policy answers within ~30 us in this process: poll 100 us for it before blocking
+           (a blocked thread's wake-up costs ~25 us; policy_latency measures both). -->
+      <param name="answer_spin" type="double" value="0.0001"/>
       <param name="exit_at_race_end" value="$(arg exit_at_race_end)"/>
       <param name="wait_for_subscribers" value="$(arg wait_for_subscribers)"/>
     </node>

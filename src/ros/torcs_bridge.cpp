@@ -58,6 +58,7 @@ TorcsBridgeParameters readTorcsBridgeParameters(const ros::NodeHandle& nh) {
   p.handshake_timeout = readParameter(nh, "handshake_timeout", p.handshake_timeout);
   p.receive_timeout = readParameter(nh, "receive_timeout", p.receive_timeout);
   p.sync_command_wait = readParameter(nh, "sync_command_wait", p.sync_command_wait);
+  p.answer_spin = readParameter(nh, "answer_spin", p.answer_spin);
   p.real_time_factor = readParameter(nh, "real_time_factor", p.real_time_factor);
   p.command_timeout = readParameter(nh, "command_timeout", p.command_timeout);
   p.timeout_brake = readParameter(nh, "timeout_brake", p.timeout_brake);
@@ -86,6 +87,7 @@ TorcsBridgeParameters readTorcsBridgeParameters(const ros::NodeHandle& nh) {
   requireInRange(nh, "handshake_timeout", p.handshake_timeout, 0.1, 600, "s", kWhere);
   requireInRange(nh, "receive_timeout", p.receive_timeout, 0.01, 600, "s", kWhere);
   requireInRange(nh, "sync_command_wait", p.sync_command_wait, 0, 5, "s (wall time)", kWhere);
+  requireInRange(nh, "answer_spin", p.answer_spin, 0, 0.01, "s (wall time; 0 = block at once)", kWhere);
   requireInRange(nh, "real_time_factor", p.real_time_factor, 0, 1e6, "(0 = no limit)", kWhere);
   requireInRange(nh, "command_timeout", p.command_timeout, kTickSeconds, 60,
                  "s (simulated time, at least one tick)", kWhere);
@@ -296,6 +298,16 @@ ros::Time TorcsBridge::publishState(const ScrState& state) {
 
 void TorcsBridge::waitForAnswer(const ros::Time&) {
   std::unique_lock<std::mutex> lock(mutex_);
+  if (params_.answer_spin > 0) {
+    const auto spin_until =
+        std::chrono::steady_clock::now() +
+        std::chrono::duration<double>(std::min(params_.answer_spin, params_.sync_command_wait));
+    while (!answered_ && !restart_requested_ && std::chrono::steady_clock::now() < spin_until) {
+      lock.unlock();
+      std::this_thread::yield();
+      lock.lock();
+    }
+  }
   const bool got = answer_cv_.wait_for(lock, std::chrono::duration<double>(params_.sync_command_wait),
                                        [this] { return answered_ || restart_requested_; });
   if (got && answered_)

@@ -6,7 +6,7 @@
 //            drive.launch nodelet:=true runs the bridge and the policy;
 // and the policy's inference time per call.
 //
-//   rosrun rcbc policy_latency [--messages N] [--policy CKPT] [--no-nodelay]
+//   rosrun rcbc policy_latency [--messages N] [--policy CKPT] [--no-nodelay] [--answer-spin US]
 //
 // The program starts what it needs and stops it again: its own rosmaster (`rosmaster --core`
 // on a free TCP port of 127.0.0.1, so it never meets another roscore) and policy_node (the
@@ -21,7 +21,8 @@
 // batches timed as a whole), and the mean and max inference_time_us that policy_node reported
 // on ~status during the run. On a shared machine the tail of the round trip is the scheduler's:
 // a round trip is four thread hand-offs (roscpp's receive thread -> the spinning thread, in
-// policy_node and here), each waiting for a core.
+// policy_node and here), each waiting for a core. On the nodelet path this thread polls for the
+// answer for --answer-spin us (default 100) before blocking, as the bridge does there.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -47,6 +48,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "rcbc/common/loopback_port.h"
@@ -66,12 +68,17 @@ struct Options {
   std::string policy = std::string(RCBC_SOURCE_DIR) + "/test/data/torcs_lap_policy.ckpt";
   std::string bag = std::string(RCBC_SOURCE_DIR) + "/bags/torcs_expert_demo.bag";
   bool nodelay = true;
+  // Nodelet path: wall time the waiting thread polls for the answer before it blocks, as the
+  // bridge waits with drive.launch nodelet:=true (~answer_spin): a blocked thread's wake-up costs
+  // ~25 us on these cores. The node path blocks at once, as the bridge does by default: its
+  // answers take longer than any useful spin, which would only take a core from policy_node.
+  double answer_spin_us = 100.0;
 };
 
 [[noreturn]] void usage(const char* what) {
   std::fprintf(stderr,
                "policy_latency: %s\nusage: policy_latency [--messages N (>= 1)] [--policy CHECKPOINT] "
-               "[--no-nodelay]\n",
+               "[--no-nodelay] [--answer-spin MICROSECONDS (nodelet path, >= 0; 0: block at once)]\n",
                what);
   std::exit(2);
 }
@@ -85,6 +92,10 @@ Options parse(int argc, char** argv) {
       if (o.messages < 1) usage("--messages must be a positive number");
     } else if (a == "--policy" && i + 1 < argc) {
       o.policy = argv[++i];
+    } else if (a == "--answer-spin" && i + 1 < argc) {
+      o.answer_spin_us = std::atof(argv[++i]);
+      if (!(o.answer_spin_us >= 0 && o.answer_spin_us <= 1e6))
+        usage("--answer-spin must be between 0 and 1000000 microseconds");
     } else if (a == "--no-nodelay") {
       o.nodelay = false;
     } else if (a.rfind("__", 0) == 0 || a.find(":=") != std::string::npos) {
@@ -160,9 +171,9 @@ double mean(const std::vector<double>& v) {
 // nsec carries the index back); round trips of the measured ones go to round_trip_us.
 template <typename AtWarmupEnd>
 void measure(ros::Publisher& pub, ros::CallbackQueue& queue, const std::vector<rcbc::VehicleState>& states,
-             const Options& opt, const bool& answered_ref, const std::uint32_t& answered_nsec,
-             const Clock::time_point& received, std::vector<double>& round_trip_us, int& lost,
-             AtWarmupEnd at_warmup_end) {
+             const Options& opt, double answer_spin_us, const bool& answered_ref,
+             const std::uint32_t& answered_nsec, const Clock::time_point& received,
+             std::vector<double>& round_trip_us, int& lost, AtWarmupEnd at_warmup_end) {
   bool& answered = const_cast<bool&>(answered_ref);
   for (int i = 0; ros::ok() && i < opt.warmup + opt.messages; ++i) {
     if (i == opt.warmup) {
@@ -178,6 +189,9 @@ void measure(ros::Publisher& pub, ros::CallbackQueue& queue, const std::vector<r
     const auto sent = Clock::now();
     pub.publish(msg);
     const auto give_up = sent + std::chrono::seconds(1);
+    const auto spin_until = sent + std::chrono::duration<double, std::micro>(answer_spin_us);
+    while (!(answered && answered_nsec == static_cast<std::uint32_t>(i)) && Clock::now() < spin_until)
+      queue.callOne(ros::WallDuration(0)), std::this_thread::yield();  // callOne(0): never blocks
     while (ros::ok() && !(answered && answered_nsec == static_cast<std::uint32_t>(i)) &&
            Clock::now() < give_up)
       queue.callOne(ros::WallDuration(0.1));
@@ -299,7 +313,7 @@ int main(int argc, char** argv) {
     int lost = 0;
     const auto run_start = Clock::now();
     std::size_t status_start = 0;
-    measure(pub, queue, states, opt, answered, answered_nsec, received, round_trip_us, lost,
+    measure(pub, queue, states, opt, 0.0, answered, answered_nsec, received, round_trip_us, lost,
             [&] { status_start = statuses.size(); });
     const double run_s = std::chrono::duration<double>(Clock::now() - run_start).count();
     ros::WallDuration(0.6).sleep();  // one more ~status period
@@ -389,14 +403,16 @@ int main(int argc, char** argv) {
       failures = 1;
     } else {
       const auto run_start = Clock::now();
-      measure(pub, queue, states, opt, answered, answered_nsec, received, round_trip_us, lost, [] {});
+      measure(pub, queue, states, opt, opt.answer_spin_us, answered, answered_nsec, received, round_trip_us,
+              lost, [] {});
       const double run_s = std::chrono::duration<double>(Clock::now() - run_start).count();
       const double p99 = percentile(round_trip_us, 99);
       std::printf(
           "vehicle/state -> rcbc/PolicyNodelet (this process, shared pointers) -> vehicle/command: %zu round "
-          "trips in %.2f s (%.0f/s), %d lost\n",
+          "trips in %.2f s (%.0f/s), %d lost; the waiting thread polls %.0f us before it blocks\n",
           round_trip_us.size(), run_s,
-          static_cast<double>(round_trip_us.size() + static_cast<std::size_t>(opt.warmup)) / run_s, lost);
+          static_cast<double>(round_trip_us.size() + static_cast<std::size_t>(opt.warmup)) / run_s, lost,
+          opt.answer_spin_us);
       std::printf(
           "  round trip us: p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  mean %.1f   (target p99 <= "
           "100: %s)\n",

@@ -64,7 +64,11 @@ struct TorcsBridgeParameters {
   double receive_timeout = 1.0;     // ~receive_timeout (s, wall): no state this long = link lost
   // Pacing (synchronous mode)
   double sync_command_wait = 0.02;  // ~sync_command_wait (s, wall): wait for the answer
-  double real_time_factor = 0.0;    // ~real_time_factor: cap of sim/wall speed, 0 = none
+  // ~answer_spin (s, wall): poll for the answer this long before blocking. Pays off only when
+  // the policy shares the process (nodelets: an answer in ~30 us, a blocked thread's wake-up
+  // ~25 us); across processes it would only take a core from the policy. 0 = block at once.
+  double answer_spin = 0.0;
+  double real_time_factor = 0.0;  // ~real_time_factor: cap of sim/wall speed, 0 = none
   // Commands and watchdog
   double command_timeout = 0.2;  // ~command_timeout (s, simulated)
   double timeout_brake = 1.0;    // ~timeout_brake: brake applied by the watchdog (0..1)
