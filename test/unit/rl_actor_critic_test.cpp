@@ -31,12 +31,18 @@ rcbc::rl::BcBatch<double> bcBatchAtMean(ActorCritic<double>& ac, int m, rcbc::Rn
   rcbc::rl::BcBatch<double> bc;
   bc.inputs.resize(ac.inputSize(), m);
   randomize(bc.inputs, rng);
-  rcbc::nn::MlpCache<double> cache;
+  rcbc::rl::ActorCache<double> cache;
   bc.actions = ac.actor().forward(ac.parameters().data(), bc.inputs, cache);
   return bc;
 }
 
-void checkLossGradient(bool discrete, bool alpha_conditioned) {
+// Alpha rows inside the blend's [0, 1] (both heads get gradient) and at its ends.
+void setAlphaRow(Eigen::MatrixXd& inputs, int row) {
+  const double alphas[] = {0.0, 0.25, 0.5, 0.75, 1.0, 0.4};
+  for (int j = 0; j < inputs.cols(); ++j) inputs(row, j) = alphas[j % 6];
+}
+
+void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend = false) {
   rcbc::Rng rng(17);
   const int obs = 3, n = 6, m = 5;
   const auto act_space = discrete ? rcbc::envs::Space::discrete(4) : box(2, -1, 1);
@@ -44,6 +50,7 @@ void checkLossGradient(bool discrete, bool alpha_conditioned) {
   cfg.hidden_sizes = {8, 7};
   cfg.initial_log_std = -0.3;
   cfg.alpha_conditioned = alpha_conditioned;
+  cfg.alpha_blend = alpha_blend;
   ActorCritic<double> ac(box(obs, -10, 10), act_space, cfg, rng);
   // Larger output weights than the 0.01 init so the policy is far from uniform.
   for (int i = 0; i < ac.numParameters(); ++i) ac.parameters()[i] += 0.3 * rcbc::nn::standardNormal(rng);
@@ -51,6 +58,7 @@ void checkLossGradient(bool discrete, bool alpha_conditioned) {
   rcbc::rl::PpoBatch<double> ppo;
   ppo.inputs.resize(ac.inputSize(), n);
   randomize(ppo.inputs, rng);
+  if (alpha_blend) setAlphaRow(ppo.inputs, obs);
   ppo.actions.resize(ac.actionSize(), n);
   if (discrete) {
     for (int j = 0; j < n; ++j) ppo.actions(0, j) = j % 4;
@@ -71,6 +79,7 @@ void checkLossGradient(bool discrete, bool alpha_conditioned) {
   rcbc::rl::BcBatch<double> bc;
   bc.inputs.resize(ac.inputSize(), m);
   randomize(bc.inputs, rng);
+  if (alpha_blend) setAlphaRow(bc.inputs, obs);
   bc.actions.resize(ac.actionSize(), m);
   if (discrete) {
     for (int j = 0; j < m; ++j) bc.actions(0, j) = (j * 3) % 4;
@@ -115,6 +124,81 @@ void checkLossGradient(bool discrete, bool alpha_conditioned) {
 TEST(ActorCriticTest, GaussianLossGradient) { checkLossGradient(false, false); }
 TEST(ActorCriticTest, CategoricalLossGradient) { checkLossGradient(true, false); }
 TEST(ActorCriticTest, AlphaConditionedLossGradient) { checkLossGradient(false, true); }
+TEST(ActorCriticTest, AlphaBlendLossGradient) { checkLossGradient(false, true, true); }
+TEST(ActorCriticTest, AlphaBlendCategoricalLossGradient) { checkLossGradient(true, true, true); }
+
+// Two single-head policies with their own normalisers, composed into the heads of an
+// alpha-blended one with a third normaliser: at alpha 0 it acts as the first, at alpha 1 as the
+// second, in between it mixes their means; a head at alpha 0 gets no gradient from the BC term.
+TEST(ActorCriticTest, AlphaBlendHeadsComeFromTwoPoliciesWithTheirNormalisers) {
+  rcbc::Rng rng(11);
+  ActorCriticConfig single;
+  single.hidden_sizes = {8, 6};
+  auto feed = [&](ActorCritic<double>& ac, double shift, double scale) {
+    for (int i = 0; i < 50; ++i) {
+      Eigen::Vector3d o;
+      for (int k = 0; k < 3; ++k) o[k] = shift + scale * rcbc::nn::standardNormal(rng);
+      ac.normalizer().update(o);
+    }
+  };
+  ActorCritic<double> comfort(box(3, -10, 10), box(2, -5, 5), single, rng);
+  ActorCritic<double> speed(box(3, -10, 10), box(2, -5, 5), single, rng);
+  for (int i = 0; i < comfort.numParameters(); ++i) {
+    comfort.parameters()[i] += 0.3 * rcbc::nn::standardNormal(rng);
+    speed.parameters()[i] += 0.3 * rcbc::nn::standardNormal(rng);
+  }
+  feed(comfort, 1.0, 2.0);
+  feed(speed, -0.5, 0.5);
+  ActorCriticConfig blend = single;
+  blend.alpha_conditioned = true;
+  blend.alpha_blend = true;
+  ActorCritic<double> ac(box(3, -10, 10), box(2, -5, 5), blend, rng);
+  ac.copyNetworkFrom(speed);  // critic, log-std, normaliser and both heads from the speed end
+  feed(ac, 0.3, 1.5);         // the normaliser moves on, as in training
+  ac.copyHeadFrom(comfort, 0);
+  ac.copyHeadFrom(speed, 1);
+  const Eigen::Vector3d o(0.4, -0.2, 1.1);
+  const Eigen::VectorXd a0 = comfort.actDeterministic(o), a1 = speed.actDeterministic(o);
+  ASSERT_GT((a0 - a1).norm(), 0.05);  // the two ends differ
+  ac.setAlpha(0.0);
+  EXPECT_LT((ac.actDeterministic(o) - a0).norm(), 1e-9);
+  ac.setAlpha(1.0);
+  EXPECT_LT((ac.actDeterministic(o) - a1).norm(), 1e-9);
+  ac.setAlpha(0.25);
+  EXPECT_LT((ac.actDeterministic(o) - (0.75 * a0 + 0.25 * a1)).norm(), 1e-9);  // means inside the bounds
+
+  // A BC pair at alpha 0 moves head 0 only.
+  rcbc::rl::BcBatch<double> bc;
+  ac.makeInputs(o, 0.0, bc.inputs);
+  bc.actions = Eigen::Vector2d(0.3, -0.3);
+  Eigen::VectorXd grad;
+  ac.lossAndGradient(nullptr, &bc, rcbc::rl::LossCoefficients{}, grad);
+  const int head = ac.actor().head().numParameters();
+  EXPECT_GT(grad.head(head).norm(), 0.0);
+  EXPECT_EQ(grad.segment(head, head).norm(), 0.0);
+
+  // Round trip keeps the two heads.
+  rcbc::nn::Checkpoint cp;
+  ac.setAlpha(0.6);
+  ac.save(cp);
+  const auto loaded = ActorCritic<double>::load(cp);
+  EXPECT_TRUE(loaded.config().alpha_blend);
+  EXPECT_EQ(loaded.parameters(), ac.parameters());
+  EXPECT_EQ(loaded.actDeterministic(o), ac.actDeterministic(o));
+
+  // What does not fit is refused by name.
+  ActorCriticConfig conditioned = single;
+  conditioned.alpha_conditioned = true;
+  ActorCritic<double> takes_alpha(box(3, -10, 10), box(2, -5, 5), conditioned, rng);
+  EXPECT_THROW(ac.copyHeadFrom(takes_alpha, 0), std::invalid_argument);
+  EXPECT_THROW(ac.copyNetworkFrom(takes_alpha), std::invalid_argument);
+  EXPECT_THROW(ac.copyHeadFrom(speed, 2), std::invalid_argument);
+  EXPECT_THROW(speed.copyHeadFrom(comfort, 0), std::invalid_argument);
+  ActorCriticConfig blend_without_alpha = single;
+  blend_without_alpha.alpha_blend = true;
+  EXPECT_THROW(ActorCritic<double>(box(3, -10, 10), box(2, -5, 5), blend_without_alpha, rng),
+               std::invalid_argument);
+}
 
 TEST(ActorCriticTest, TrimmedBcLeavesOutFarPairsOnly) {
   // A BC batch of pairs near the policy mean plus one corrupted pair (its action negated and far

@@ -20,6 +20,7 @@
 #include "rcbc/nn/distributions.h"
 #include "rcbc/nn/mlp.h"
 #include "rcbc/nn/running_normalizer.h"
+#include "rcbc/rl/actor_network.h"
 
 namespace rcbc::rl {
 
@@ -30,6 +31,9 @@ struct ActorCriticConfig {
   bool normalize_observations = true;
   double observation_clip = 10.0;
   bool alpha_conditioned = false;  // append alpha to the network input
+  // With alpha_conditioned: the actor is two heads over the observation mixed by alpha
+  // (ActorNetwork); the critic still takes alpha as an input.
+  bool alpha_blend = false;
 };
 
 // One PPO minibatch, gathered into contiguous columns (the trainer reuses the buffers).
@@ -104,7 +108,7 @@ class ActorCritic {
   int numParameters() const { return static_cast<int>(parameters_.size()); }
   Vec& parameters() { return parameters_; }
   const Vec& parameters() const { return parameters_; }
-  const nn::Mlp<Scalar>& actor() const { return actor_; }
+  const ActorNetwork<Scalar>& actor() const { return actor_; }
   const nn::Mlp<Scalar>& critic() const { return critic_; }
   int logStdOffset() const { return actor_.numParameters(); }
   int criticOffset() const { return critic_offset_; }
@@ -156,7 +160,14 @@ class ActorCritic {
   // network). Same spaces, hidden sizes and activation, else std::invalid_argument naming what
   // differs. A source without the alpha input may start an alpha-conditioned network: the alpha
   // column gets zero weights, so the copy acts exactly as the source at every alpha.
+  // An alpha-blended network takes a single-head source's actor into both heads.
   void copyNetworkFrom(const ActorCritic& source);
+  // Alpha-blended networks: head `head` (0: alpha = 0, 1: alpha = 1) takes `source`'s actor (a
+  // single head without the alpha input). The source's observation normaliser is folded into
+  // the head's first layer, so under this network's normaliser the head computes what the
+  // source does (exactly, for observations within both normalisers' clip range). The log-std,
+  // critic and normaliser stay. std::invalid_argument naming what does not fit.
+  void copyHeadFrom(const ActorCritic& source, int head);
 
   // Same network with the other Scalar (e.g. float -> double for gradient checks).
   template <typename Other>
@@ -171,21 +182,22 @@ class ActorCritic {
   void addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, LossReport& report, double& total) const;
   // Actor outputs for `inputs` (into cache) and log pi(actions) under log_std; returns the outputs.
   const Mat& actorLogProbs(const Eigen::Ref<const Mat>& inputs, const Eigen::Ref<const Mat>& actions,
-                           const Eigen::Ref<const Vec>& log_std, nn::MlpCache<Scalar>& cache,
+                           const Eigen::Ref<const Vec>& log_std, ActorCache<Scalar>& cache,
                            Row& log_probs) const;
   template <typename>
   friend class ActorCritic;
   envs::Space observation_space_;
   envs::Space action_space_;
   ActorCriticConfig config_;
-  nn::Mlp<Scalar> actor_;
+  ActorNetwork<Scalar> actor_;
   nn::Mlp<Scalar> critic_;
   int critic_offset_ = 0;
   Vec parameters_;
   nn::RunningNormalizer normalizer_;
   double alpha_ = 1.0;
   // Scratch for the single-step and batch paths (mutable: const methods reuse the buffers).
-  mutable nn::MlpCache<Scalar> actor_cache_, critic_cache_, bc_cache_;
+  mutable ActorCache<Scalar> actor_cache_, bc_cache_;
+  mutable nn::MlpCache<Scalar> critic_cache_;
   mutable Mat scratch_input_, d_out_, d_bc_out_, d_value_;
   mutable Vec raw_scratch_;
   mutable Row row_a_, row_b_, row_c_, row_d_;
@@ -198,7 +210,7 @@ ActorCritic<Other> ActorCritic<Scalar>::cast() const {
   out.observation_space_ = observation_space_;
   out.action_space_ = action_space_;
   out.config_ = config_;
-  out.actor_ = nn::Mlp<Other>(actor_.sizes(), actor_.hiddenActivation(), actor_.outputActivation());
+  out.actor_ = ActorNetwork<Other>(actor_.sizes(), actor_.head().hiddenActivation(), actor_.blended());
   out.critic_ = nn::Mlp<Other>(critic_.sizes(), critic_.hiddenActivation(), critic_.outputActivation());
   out.critic_offset_ = critic_offset_;
   out.parameters_ = parameters_.template cast<Other>();

@@ -47,7 +47,9 @@ ActorCritic<Scalar>::ActorCritic(const envs::Space& observation_space, const env
   std::vector<int> critic_sizes = actor_sizes;
   actor_sizes.push_back(action_space.size);  // mean (Box) or logits (Discrete)
   critic_sizes.push_back(1);
-  actor_ = nn::Mlp<Scalar>(actor_sizes, config.activation);
+  if (config.alpha_blend && !config.alpha_conditioned)
+    throw std::invalid_argument("ActorCritic: alpha_blend needs alpha_conditioned (alpha mixes the heads)");
+  actor_ = ActorNetwork<Scalar>(actor_sizes, config.activation, config.alpha_blend);
   critic_ = nn::Mlp<Scalar>(critic_sizes, config.activation);
   const int log_std_size = discrete() ? 0 : action_space.size;
   critic_offset_ = actor_.numParameters() + log_std_size;
@@ -152,7 +154,7 @@ void ActorCritic<Scalar>::logProbs(const Eigen::Ref<const Mat>& inputs, const Ei
 template <typename Scalar>
 const typename ActorCritic<Scalar>::Mat& ActorCritic<Scalar>::actorLogProbs(
     const Eigen::Ref<const Mat>& inputs, const Eigen::Ref<const Mat>& actions,
-    const Eigen::Ref<const Vec>& log_std, nn::MlpCache<Scalar>& cache, Row& log_probs) const {
+    const Eigen::Ref<const Vec>& log_std, ActorCache<Scalar>& cache, Row& log_probs) const {
   const Mat& out = actor_.forward(parameters_.data(), inputs, cache);
   log_probs.resize(inputs.cols());
   if (discrete()) {
@@ -320,6 +322,7 @@ void ActorCritic<Scalar>::save(nn::Checkpoint& cp, const std::string& prefix) co
   cp.setMeta(prefix + "activation", nn::toString(config_.activation));
   cp.setMeta(prefix + "normalize_observations", config_.normalize_observations ? "true" : "false");
   cp.setMeta(prefix + "alpha_conditioned", config_.alpha_conditioned ? "true" : "false");
+  if (config_.alpha_blend) cp.setMeta(prefix + "alpha_blend", "true");  // absent: one head
   cp.setMeta(prefix + "alpha", alpha_);
 }
 
@@ -359,10 +362,13 @@ ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const st
   }
   config.normalize_observations = cp.meta(prefix + "normalize_observations") == "true";
   config.alpha_conditioned = cp.meta(prefix + "alpha_conditioned") == "true";
+  config.alpha_blend = cp.hasMeta(prefix + "alpha_blend") && cp.meta(prefix + "alpha_blend") == "true";
+  if (config.alpha_blend && !config.alpha_conditioned)
+    throw std::runtime_error("metadata '" + prefix + "alpha_blend' without alpha_conditioned" + where);
   // The actor's weights alone must fit the stored parameter vector (bounded by the file size).
   const nn::Tensor& stored = cp.tensor(prefix + "parameters");
   double weights = 0.0;
-  double in = obs_size + (config.alpha_conditioned ? 1 : 0);
+  double in = obs_size + (config.alpha_conditioned && !config.alpha_blend ? 1 : 0);
   for (int h : config.hidden_sizes) {
     if (h < 1 || h > 1000000)
       throw std::runtime_error("bad hidden_sizes '" + cp.meta(prefix + "hidden_sizes") + "'" + where);
@@ -370,6 +376,7 @@ ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const st
     in = h;
   }
   weights += in * act_size;
+  if (config.alpha_blend) weights *= 2;
   if (weights > static_cast<double>(stored.data.size()))
     throw std::runtime_error("observation_size, action_size and hidden_sizes need over " +
                              std::to_string(static_cast<long long>(weights)) + " parameters, tensor '" +
@@ -403,24 +410,66 @@ void ActorCritic<Scalar>::copyNetworkFrom(const ActorCritic& source) {
   if (source.config_.hidden_sizes != config_.hidden_sizes) refuse("hidden_sizes");
   if (source.config_.activation != config_.activation) refuse("activation");
   if (source.config_.alpha_conditioned && !config_.alpha_conditioned) refuse("input (it takes alpha)");
+  if (source.config_.alpha_blend && !config_.alpha_blend) refuse("actor (two heads mixed by alpha)");
+  if (config_.alpha_blend && source.config_.alpha_conditioned && !source.config_.alpha_blend)
+    refuse("actor (one head that takes alpha; each head here takes the observation alone)");
   const int hidden = config_.hidden_sizes.empty() ? actor_.outputSize() : config_.hidden_sizes.front();
   // W_0 is hidden x input, column-major: the alpha input is one more column after the observation's.
-  const int added = inputSize() - source.inputSize();
-  auto copyMlp = [&](const nn::Mlp<Scalar>& from, int from_offset, int to_offset) {
+  auto copyMlp = [&](const nn::Mlp<Scalar>& from, int from_offset, const nn::Mlp<Scalar>& to, int to_offset) {
     const int first = observationSize() * hidden;
     parameters_.segment(to_offset, first) = source.parameters_.segment(from_offset, first);
-    parameters_.segment(to_offset + first, added * hidden).setZero();
-    const int rest = from.numParameters() - first;
-    parameters_.segment(to_offset + first + added * hidden, rest) =
-        source.parameters_.segment(from_offset + first, rest);
+    if (to.inputSize() > observationSize()) {  // the alpha column: the source's, or zero weights
+      if (from.inputSize() > observationSize())
+        parameters_.segment(to_offset + first, hidden) =
+            source.parameters_.segment(from_offset + first, hidden);
+      else
+        parameters_.segment(to_offset + first, hidden).setZero();
+    }
+    const int rest = from.numParameters() - from.inputSize() * hidden;
+    parameters_.segment(to_offset + to.inputSize() * hidden, rest) =
+        source.parameters_.segment(from_offset + from.inputSize() * hidden, rest);
   };
-  copyMlp(source.actor_, 0, 0);
+  for (int h = 0; h < actor_.numHeads(); ++h) {
+    const int from_head = source.actor_.blended() ? h : 0;
+    copyMlp(source.actor_.head(), source.actor_.headOffset(from_head), actor_.head(), actor_.headOffset(h));
+  }
   const int log_std_size = critic_offset_ - actor_.numParameters();
   parameters_.segment(actor_.numParameters(), log_std_size) =
       source.parameters_.segment(source.actor_.numParameters(), log_std_size);
-  copyMlp(source.critic_, source.critic_offset_, critic_offset_);
+  copyMlp(source.critic_, source.critic_offset_, critic_, critic_offset_);
   normalizer_ = source.normalizer_;
   config_.observation_clip = source.config_.observation_clip;
+}
+
+template <typename Scalar>
+void ActorCritic<Scalar>::copyHeadFrom(const ActorCritic& source, int head) {
+  auto refuse = [](const std::string& what) {
+    throw std::invalid_argument("ActorCritic::copyHeadFrom: " + what);
+  };
+  if (!config_.alpha_blend) refuse("this network has one head (policy.alpha_blend is off)");
+  if (head < 0 || head > 1) refuse("head " + std::to_string(head) + " is not 0 or 1");
+  if (source.config_.alpha_conditioned) refuse("the source takes alpha; a head takes the observation alone");
+  if (!source.action_space_.sameAs(action_space_)) refuse("the source has another action space");
+  if (source.observationSize() != observationSize()) refuse("the source has another observation size");
+  if (source.config_.hidden_sizes != config_.hidden_sizes) refuse("the source has other hidden_sizes");
+  if (source.config_.activation != config_.activation) refuse("the source has another activation");
+  if (source.config_.normalize_observations != config_.normalize_observations)
+    refuse("one network normalises observations and the other does not");
+  const nn::Mlp<Scalar>& mlp = actor_.head();
+  const int offset = actor_.headOffset(head);
+  parameters_.segment(offset, mlp.numParameters()) = source.parameters_.segment(0, mlp.numParameters());
+  if (!config_.normalize_observations) return;
+  // The source sees z0 = (x - m0) / s0; this network feeds z1 = (x - m1) / s1, so
+  // z0 = z1 * s1 / s0 + (m1 - m0) / s0, and W z0 + b = (W diag(s1 / s0)) z1 + (W (m1 - m0) / s0 + b).
+  const int rows = mlp.sizes()[1], cols = observationSize();
+  const Eigen::ArrayXd s0 = (source.normalizer_.variance().array() + source.normalizer_.epsilon()).sqrt();
+  const Eigen::ArrayXd s1 = (normalizer_.variance().array() + normalizer_.epsilon()).sqrt();
+  const Eigen::VectorXd shift = ((normalizer_.mean() - source.normalizer_.mean()).array() / s0).matrix();
+  Eigen::Map<Mat> w(parameters_.data() + offset, rows, cols);
+  Eigen::Map<Vec> b(parameters_.data() + offset + rows * cols, rows);
+  const Eigen::MatrixXd w0 = w.template cast<double>();
+  b += (w0 * shift).template cast<Scalar>();
+  w = (w0 * (s1 / s0).matrix().asDiagonal()).template cast<Scalar>();
 }
 
 template class ActorCritic<float>;

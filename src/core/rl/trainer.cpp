@@ -217,16 +217,18 @@ void Trainer::load(const std::string& path) {
   const Policy loaded = Policy::load(cp, "policy/");
   if (loaded.numParameters() != policy_.numParameters() ||
       !loaded.actionSpace().sameAs(policy_.actionSpace()) ||
-      loaded.observationSize() != policy_.observationSize() || loaded.inputSize() != policy_.inputSize()) {
+      loaded.observationSize() != policy_.observationSize() || loaded.inputSize() != policy_.inputSize() ||
+      loaded.config().alpha_blend != policy_.config().alpha_blend) {
     const auto layout = [](const Policy& p) {
       return std::to_string(p.observationSize()) + " observations, " + std::to_string(p.inputSize()) +
              " inputs, " + std::to_string(p.actionSpace().size) + " actions, " +
-             std::to_string(p.numParameters()) + " parameters";
+             std::to_string(p.numParameters()) + " parameters" +
+             (p.config().alpha_blend ? ", alpha blend" : "");
     };
     throw std::runtime_error("checkpoint '" + path + "': policy does not match this trainer (env " +
                              env_.name() + ": " + layout(policy_) + "; the checkpoint has " + layout(loaded) +
                              "); use a checkpoint trained on this env with the same policy settings "
-                             "(hidden_sizes, alpha_conditioned), or train without it");
+                             "(hidden_sizes, alpha_conditioned, alpha_blend), or train without it");
   }
   policy_.parameters() = loaded.parameters();
   policy_.normalizer() = loaded.normalizer();

@@ -1,0 +1,55 @@
+#include "rcbc/rl/actor_network.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace rcbc::rl {
+
+template <typename Scalar>
+ActorNetwork<Scalar>::ActorNetwork(std::vector<int> sizes, nn::Activation hidden, bool blended)
+    : blended_(blended) {
+  if (blended) {
+    if (sizes.empty() || sizes.front() < 2)
+      throw std::invalid_argument("ActorNetwork: an alpha blend needs an input of the observation and alpha");
+    --sizes.front();  // the heads do not see alpha
+  }
+  head_ = nn::Mlp<Scalar>(std::move(sizes), hidden);
+}
+
+template <typename Scalar>
+void ActorNetwork<Scalar>::initialize(Scalar* params, Rng& rng, double hidden_gain,
+                                      double output_gain) const {
+  for (int h = 0; h < numHeads(); ++h)
+    head_.initialize(params + headOffset(h), rng, hidden_gain, output_gain);
+}
+
+template <typename Scalar>
+const typename ActorNetwork<Scalar>::Mat& ActorNetwork<Scalar>::forward(const Scalar* params,
+                                                                        const Eigen::Ref<const Mat>& input,
+                                                                        ActorCache<Scalar>& cache) const {
+  if (!blended_) return head_.forward(params, input, cache.heads[0]);
+  const int obs = head_.inputSize();
+  cache.weight = input.row(obs).cwiseMax(Scalar(0)).cwiseMin(Scalar(1));
+  const Mat& out0 = head_.forward(params, input.topRows(obs), cache.heads[0]);
+  const Mat& out1 = head_.forward(params + headOffset(1), input.topRows(obs), cache.heads[1]);
+  cache.out = out0 + (out1 - out0) * cache.weight.asDiagonal();
+  return cache.out;
+}
+
+template <typename Scalar>
+void ActorNetwork<Scalar>::backward(const Scalar* params, ActorCache<Scalar>& cache,
+                                    const Eigen::Ref<const Mat>& d_output, Scalar* grad) const {
+  if (!blended_) {
+    head_.backward(params, cache.heads[0], d_output, grad);
+    return;
+  }
+  cache.d_head = d_output * (nn::RowVector<Scalar>::Ones(cache.weight.size()) - cache.weight).asDiagonal();
+  head_.backward(params, cache.heads[0], cache.d_head, grad);
+  cache.d_head = d_output * cache.weight.asDiagonal();
+  head_.backward(params + headOffset(1), cache.heads[1], cache.d_head, grad + headOffset(1));
+}
+
+template class ActorNetwork<float>;
+template class ActorNetwork<double>;
+
+}  // namespace rcbc::rl
