@@ -1,7 +1,9 @@
 // rostest: /policy/set_alpha moves a running car between comfort and speed. Lap 2 is driven at
 // the comfort end, lap 3 at the speed end (the call is made as lap 2 ends); the speed end must
 // be at least 5 % faster over its lap, and its steering rougher by CAPS Sm (the price of speed),
-// both measured from the car's own states and the commands that answered them.
+// both measured from the car's own states and the commands that answered them. The two alphas
+// are the test node's ~comfort_alpha and ~speed_alpha (a policy library of the two ends: 0.95
+// and 1; the alpha-blended policy composed from them: 0 and 1).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -18,7 +20,6 @@
 
 namespace {
 
-constexpr double kComfortAlpha = 0.95, kSpeedAlpha = 1.0;
 constexpr double kControlRateHz = 50.0;
 
 struct Lap {
@@ -37,7 +38,10 @@ struct Drive {
 }  // namespace
 
 TEST(PolicyAlphaTradeoff, TheSpeedEndIsFasterAndRougherOverTheSameTrack) {
-  ros::NodeHandle nh;
+  ros::NodeHandle nh, pnh("~");
+  double comfort_alpha = 0.95, speed_alpha = 1.0;
+  pnh.getParam("comfort_alpha", comfort_alpha);
+  pnh.getParam("speed_alpha", speed_alpha);
   Drive d;
   auto state_sub = nh.subscribe<rcbc::VehicleState>(
       "vehicle/state", 100000,
@@ -74,10 +78,10 @@ TEST(PolicyAlphaTradeoff, TheSpeedEndIsFasterAndRougherOverTheSameTrack) {
   };
   ASSERT_TRUE(waitForLaps(2, 150.0)) << "the comfort end did not complete two laps (" << lapsDone() << ")";
   rcbc::SetAlpha srv;
-  srv.request.alpha = kSpeedAlpha;
+  srv.request.alpha = speed_alpha;
   ASSERT_TRUE(ros::service::call("/policy/set_alpha", srv));
   ASSERT_TRUE(srv.response.success) << srv.response.message;
-  EXPECT_DOUBLE_EQ(srv.response.previous, kComfortAlpha);
+  EXPECT_DOUBLE_EQ(srv.response.previous, comfort_alpha);
   ASSERT_TRUE(waitForLaps(3, 80.0)) << "the speed end did not complete lap 3";
   spinner.stop();
 
@@ -97,7 +101,7 @@ TEST(PolicyAlphaTradeoff, TheSpeedEndIsFasterAndRougherOverTheSameTrack) {
       "lap 2 (comfort end, alpha %.2f): %zu ticks, %.2f m/s, CAPS Sm %.3f; lap 3 (speed end, alpha %.2f): "
       "%zu "
       "ticks, %.2f m/s (%+.1f %%), CAPS Sm %.3f\n",
-      kComfortAlpha, comfort.speeds.size(), v_comfort, sm_comfort, kSpeedAlpha, speed.speeds.size(), v_speed,
+      comfort_alpha, comfort.speeds.size(), v_comfort, sm_comfort, speed_alpha, speed.speeds.size(), v_speed,
       100.0 * (v_speed / v_comfort - 1.0), sm_speed);
   EXPECT_GE(v_speed, 1.05 * v_comfort);
   EXPECT_GT(sm_speed, sm_comfort);

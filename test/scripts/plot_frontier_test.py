@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """scripts/plot_frontier --check on small hand-written frontier.csv files: the return threshold,
-the metric tolerance, NaN-skipping medians and the lap count of TORCS drives.
+the metric tolerance, NaN-skipping medians and the lap count of TORCS drives; with --trade-off,
+each TORCS speed/comfort target per seed.
 
   test/scripts/plot_frontier_test.py [--xunit RESULT.xml]
 
@@ -32,6 +33,20 @@ def lapping(method, seed, alpha, speed=34.0, sm=0.2, ret=130000):
 def off_track(method, seed, alpha, ret=43000):
     # What torcs_frontier writes for a drive that leaves the track: only the return is kept.
     return torcs_row(method, seed, alpha, ret, NAN, NAN, NAN)
+
+
+def drive(method, seed, alpha, ret, speed, dsteer, sm, lap_time=58.0, r_base=129900, r_max=138000):
+    return {"method": method, "variant": "torcs", "seed": seed, "alpha": alpha,
+            "threshold": r_base + alpha * (r_max - r_base), "eval_return": ret, "eval_speed": speed,
+            "eval_mean_abs_dsteer": dsteer, "eval_sm": sm, "eval_lap_time": lap_time}
+
+
+def trade_off_rows(seed=1, speeds=(34.5, 35.0, 35.6, 36.5, 37.5, 38.5), sms=(0.11, 0.13, 0.16, 0.2, 0.25, 0.3)):
+    alphas = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
+    rows = [drive("rcbc_conditioned", seed, a, 130000 + 8500 * a, v, 0.004 + 0.004 * a, sm)
+            for a, v, sm in zip(alphas, speeds, sms)]
+    return rows + [drive("ppo", seed, 1.0, 143000, 39.0, 0.04, 1.3, 53.0),
+                   drive("expert", 0, 0.0, 129862, 34.37, 0.0039, 0.08, 59.9)]
 
 
 class PlotFrontierCheck(unittest.TestCase):
@@ -111,6 +126,48 @@ class PlotFrontierCheck(unittest.TestCase):
         rc, out = self.check(rows, ["--metric", "distance_to_target:lower"])
         self.assertEqual(rc, 0, out)
         self.assertNotIn("laps", out)
+
+    # --trade-off: the TORCS speed/comfort targets of one conditioned policy, per seed.
+
+    def test_trade_off_holds_when_every_target_is_met(self):
+        rc, out = self.check(trade_off_rows(1) + trade_off_rows(2)[:-1], ["--trade-off"])
+        self.assertEqual(rc, 0, out)
+        self.assertIn("### Seed 2", out)
+        self.assertIn("holds: every target", out)
+
+    def test_trade_off_each_target_fails_on_its_own(self):
+        cases = {
+            "speed falls by 0.40 m/s from alpha 0.2 to 0.4": dict(speeds=(34.5, 35.0, 34.6, 36.5, 37.5, 38.5)),
+            "Sm falls by 19 % from alpha 0.4 to 0.6": dict(sms=(0.11, 0.13, 0.16, 0.13, 0.25, 0.3)),
+            "the speed end is +8.7 % faster than the comfort end": dict(speeds=(34.5, 35.0, 35.6, 36.5, 37.4, 37.5)),
+            "the comfort end's Sm 0.180 is 2.25x the demonstration's": dict(sms=(0.18, 0.19, 0.2, 0.22, 0.25, 0.3)),
+            "the speed end keeps 94.9 % of PPO's speed": dict(speeds=(34.0, 35.0, 35.6, 36.5, 37.0, 37.0)),
+        }
+        for message, kwargs in cases.items():
+            with self.subTest(message):
+                rc, out = self.check(trade_off_rows(3, **kwargs), ["--trade-off"])
+                self.assertEqual(rc, 1, out)
+                self.assertIn("seed 3: " + message, out)
+
+    def test_trade_off_return_under_r_hat_and_a_drive_off_the_track_fail(self):
+        rows = trade_off_rows(1)
+        rows[2]["eval_return"] = 131000  # R_hat at 0.4 is 133140
+        rows[4]["eval_lap_time"] = NAN
+        rc, out = self.check(rows, ["--trade-off"])
+        self.assertEqual(rc, 1, out)
+        self.assertIn("seed 1: alpha 0.4: return 131000 < R_hat 133140", out)
+        self.assertIn("seed 1: alpha 0.8 leaves the track", out)
+
+    def test_trade_off_ppo_not_lapping_or_too_smooth_for_the_ratio_fails(self):
+        rows = trade_off_rows(1)
+        rows[-2]["eval_lap_time"] = NAN
+        rc, out = self.check(rows, ["--trade-off"])
+        self.assertIn("seed 1: PPO does not complete the lap", out)
+        rows = trade_off_rows(1)
+        rows[-2]["eval_sm"] = 0.8  # 2.7x the speed end's 0.3
+        rc, out = self.check(rows, ["--trade-off"])
+        self.assertEqual(rc, 1, out)
+        self.assertIn("seed 1: the speed end is 2.7x smoother than PPO by Sm", out)
 
 
 if __name__ == "__main__":
