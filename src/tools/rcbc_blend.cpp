@@ -16,7 +16,8 @@
 int main(int argc, char** argv) {
   CLI::App app{
       "One alpha-conditioned policy from two fixed-alpha checkpoints of the same env and network: "
-      "alpha 0 drives as the first, alpha 1 as the second, an alpha between them mixes their actions."};
+      "alpha 0 drives as the first, alpha 1 as the second, an alpha between them mixes their actions.",
+      "rcbc_blend"};
   std::string alpha0_path, alpha1_path, output;
   std::vector<double> alphas{0.0, 0.2, 0.4, 0.6, 0.8, 1.0};
   double start_alpha = 0.0;

@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   CLI::App app{
       "Deterministic episodes (mean action) of checkpoints on an env; prints CSV: checkpoint, alpha, "
-      "episode, return, length and the env's metrics (mean over the episode's steps)."};
+      "episode, return, length and the env's metrics (mean over the episode's steps).",
+      "rcbc_evaluate"};
   std::vector<std::string> checkpoints;
   std::string env_name = "torcs";
   std::vector<std::string> options;

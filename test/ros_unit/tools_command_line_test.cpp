@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "../ros/node_process.h"
+#include "rcbc/envs/torcs_env.h"
+#include "rcbc/rl/actor_critic.h"
 
 namespace fs = std::filesystem;
 
@@ -36,7 +38,9 @@ TEST(ToolsCommandLine, EveryToolAnswersHelp) {
   const std::vector<std::pair<std::string, std::string>> tools = {{"rcbc_experiment", "--iterations"},
                                                                   {"rcbc_record_demo", "--export-text"},
                                                                   {"rcbc_drive_report", "--episode-steps"},
-                                                                  {"rcbc_gridworld_demo", "--layout"}};
+                                                                  {"rcbc_gridworld_demo", "--layout"},
+                                                                  {"rcbc_blend", "--alphas"},
+                                                                  {"rcbc_evaluate", "--episodes"}};
   for (const auto& [tool, option] : tools) {
     SCOPED_TRACE(tool);
     const ToolRun r = runTool(tool, {"--help", "__name:=from_roslaunch"});
@@ -115,6 +119,47 @@ TEST(ToolsCommandLine, ValidNumbersAreTaken) {
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(bag)) << r.output;
   EXPECT_TRUE(contains(r.output, "wrote 19 transitions")) << r.output;
+}
+
+// rcbc_blend on the two TORCS fixtures: alpha 0 acts as the first, 1 as the second; what does
+// not fit (an alpha-conditioned input, a truncated file) is refused by name and writes nothing.
+TEST(ToolsCommandLine, BlendComposesTwoPoliciesAndRefusesWhatDoesNotFit) {
+  fs::create_directories(kDir);
+  const std::string data = std::string(RCBC_SOURCE_DIR) + "/test/data/";
+  const std::string comfort = data + "torcs_comfort_policy.ckpt", speed = data + "torcs_speed_policy.ckpt";
+  const fs::path out = kDir / "blend.ckpt";
+  ToolRun r = runTool("rcbc_blend", {comfort, speed, "-o", out.string()});
+  ASSERT_EQ(r.code, 0) << r.output;
+  rcbc::rl::Policy blend = rcbc::rl::Policy::loadFile(out.string());
+  const rcbc::rl::Policy a0 = rcbc::rl::Policy::loadFile(comfort), a1 = rcbc::rl::Policy::loadFile(speed);
+  EXPECT_TRUE(blend.config().alpha_blend);
+  // A typical observation: the comfort end's normaliser mean, which the speed end's normaliser
+  // (another run's) must also see within its clip range for the fold to be exact.
+  const Eigen::VectorXd obs = a0.normalizer().mean();
+  const Eigen::ArrayXd z1 = (obs - a1.normalizer().mean()).array() /
+                            (a1.normalizer().variance().array() + a1.normalizer().epsilon()).sqrt();
+  ASSERT_LT(z1.abs().maxCoeff(), a1.normalizer().clip()) << "pick an observation inside both normalisers";
+  blend.setAlpha(0.0);
+  EXPECT_LT((blend.actDeterministic(obs) - a0.actDeterministic(obs)).norm(), 1e-4);
+  blend.setAlpha(1.0);
+  EXPECT_LT((blend.actDeterministic(obs) - a1.actDeterministic(obs)).norm(), 1e-4);
+  EXPECT_GT((a0.actDeterministic(obs) - a1.actDeterministic(obs)).norm(), 1e-3);
+
+  r = runTool("rcbc_blend", {out.string(), speed, "-o", (kDir / "again.ckpt").string()});
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, out.string() + " is alpha-conditioned")) << r.output;
+  EXPECT_FALSE(fs::exists(kDir / "again.ckpt"));
+
+  const fs::path truncated = kDir / "truncated.ckpt";
+  {
+    std::ifstream in(comfort, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  r = runTool("rcbc_blend", {truncated.string(), speed, "-o", (kDir / "from_truncated.ckpt").string()});
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, truncated.string())) << r.output;
+  EXPECT_FALSE(fs::exists(kDir / "from_truncated.ckpt"));
 }
 
 }  // namespace
