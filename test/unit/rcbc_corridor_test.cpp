@@ -17,6 +17,9 @@ using rcbc::test::CorridorEnv;
 
 namespace {
 
+// Seeds 1-5 all separate the ends from 8 iterations on (not at 2 or 4): twice that.
+constexpr int kBlendIterations = 16;
+
 TrainerConfig rcbcConfig(double alpha, MultiplierKind kind, std::uint64_t seed) {
   TrainerConfig cfg;
   cfg.algorithm = "rcbc";
@@ -194,6 +197,31 @@ TEST(RcbcCorridorTest, AlphaConditionedPolicyCoversSeveralThresholds) {
   TrainerConfig bad = cfg;
   bad.policy.alpha_conditioned = false;
   EXPECT_THROW(Trainer(env, bad, &demos), std::invalid_argument);
+}
+
+TEST(RcbcCorridorTest, AlphaBlendTrainsEachEndInItsOwnHead) {
+  // The two-head actor (policy.alpha_blend) trained from scratch on alpha 0 and 1: alpha 0's
+  // threshold (0) is met by the demonstrations, alpha 1's (r_max) is not: greedy left at alpha 0,
+  // right at alpha 1, lambda 0 / 2.3 after 16 iterations on each of seeds 1-5.
+  CorridorEnv env;
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
+  for (std::uint64_t seed : {1, 2, 3, 4, 5}) {
+    TrainerConfig cfg = conditionedConfig(MultiplierKind::Global, seed);
+    cfg.policy.alpha_blend = true;
+    cfg.rcbc.alpha = 0.0;
+    cfg.rcbc.alpha_samples = {0.0, 1.0};
+    Trainer t(env, cfg, &demos);
+    for (int i = 0; i < kBlendIterations; ++i) t.iterate();
+    t.setAlpha(0.0);
+    const int left = greedyEnd(t, env);
+    t.setAlpha(1.0);
+    const int right = greedyEnd(t, env);
+    std::printf("seed %d: lambda %.2f / %.2f, greedy end %d at alpha 0, %d at alpha 1\n",
+                static_cast<int>(seed), t.multiplier().value(0), t.multiplier().value(1), left, right);
+    EXPECT_EQ(left, 0) << "seed " << seed;
+    EXPECT_EQ(right, 4) << "seed " << seed;
+    EXPECT_TRUE(t.policy().config().alpha_blend);
+  }
 }
 
 TEST(RcbcCorridorTest, LambdaPerAlphaIsTheMeanOfEachAlphasTable) {
