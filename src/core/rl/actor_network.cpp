@@ -43,10 +43,11 @@ void ActorNetwork<Scalar>::backward(const Scalar* params, ActorCache<Scalar>& ca
     head_.backward(params, cache.heads[0], d_output, grad);
     return;
   }
-  cache.d_head = d_output * (nn::RowVector<Scalar>::Ones(cache.weight.size()) - cache.weight).asDiagonal();
-  head_.backward(params, cache.heads[0], cache.d_head, grad);
+  // d/d head1 = w d_output, d/d head0 = (1 - w) d_output = d_output - w d_output.
   cache.d_head = d_output * cache.weight.asDiagonal();
   head_.backward(params + headOffset(1), cache.heads[1], cache.d_head, grad + headOffset(1));
+  cache.d_head = d_output - cache.d_head;
+  head_.backward(params, cache.heads[0], cache.d_head, grad);
 }
 
 template class ActorNetwork<float>;
