@@ -1,5 +1,6 @@
-// Finite-difference checks (double) of the full PPO + value + entropy + weighted BC loss, for
-// Gaussian and categorical policies; acting, checkpoint round trip and mismatch errors.
+// Finite-difference checks (double) of the full PPO + value + entropy + weighted BC + temporal
+// smoothness loss, for Gaussian and categorical policies; acting, checkpoint round trip and
+// mismatch errors.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -89,10 +90,24 @@ void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend =
   bc.weights.resize(m);
   bc.weights << 0.8, 0.1, 0.5, 0.5, 0.3;
 
+  // Temporal smoothness pairs: s' near s (as consecutive steps are), never equal.
+  rcbc::rl::SmoothnessBatch<double> smooth;
+  smooth.inputs.resize(ac.inputSize(), m);
+  randomize(smooth.inputs, rng);
+  smooth.next_inputs.resize(ac.inputSize(), m);
+  randomize(smooth.next_inputs, rng, 0.1);
+  smooth.next_inputs += smooth.inputs;
+  if (alpha_blend) {
+    setAlphaRow(smooth.inputs, obs);
+    smooth.next_inputs.row(obs) = smooth.inputs.row(obs);
+  }
+  smooth.coef = 0.7;
+
   rcbc::rl::LossCoefficients coef;
   coef.entropy_coef = 0.05;
   Eigen::VectorXd grad;
-  const auto report = ac.lossAndGradient(&ppo, &bc, coef, grad);
+  const auto report = ac.lossAndGradient(&ppo, &bc, coef, grad, &smooth);
+  EXPECT_GT(report.action_change, 0.0);
   EXPECT_GT(report.clip_fraction, 0.0);  // some samples are clipped
   EXPECT_LT(report.clip_fraction, 1.0);
 
@@ -102,21 +117,25 @@ void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend =
   for (int i = 0; i < ac.numParameters(); ++i) {
     ac.parameters() = p0;
     ac.parameters()[i] += h;
-    const double up = ac.lossAndGradient(&ppo, &bc, coef, unused).total;
+    const double up = ac.lossAndGradient(&ppo, &bc, coef, unused, &smooth).total;
     ac.parameters()[i] -= 2 * h;
-    const double down = ac.lossAndGradient(&ppo, &bc, coef, unused).total;
+    const double down = ac.lossAndGradient(&ppo, &bc, coef, unused, &smooth).total;
     fd[i] = (up - down) / (2 * h);
   }
   ac.parameters() = p0;
   EXPECT_LT(relativeError(fd, grad), 1e-6) << (discrete ? "categorical" : "gaussian");
 
-  // The pieces alone also check (pure PPO, pure BC).
-  Eigen::VectorXd g_ppo, g_bc;
+  // The pieces alone also check (pure PPO, pure BC, smoothness alone).
+  Eigen::VectorXd g_ppo, g_bc, g_smooth;
   const double l_ppo = ac.lossAndGradient(&ppo, nullptr, coef, g_ppo).total;
   const double l_bc = ac.lossAndGradient(nullptr, &bc, coef, g_bc).total;
-  EXPECT_NEAR(l_ppo + l_bc, report.total, 1e-12);
-  EXPECT_LT(relativeError(g_ppo + g_bc, grad), 1e-12);
+  const double l_smooth = ac.lossAndGradient(nullptr, nullptr, coef, g_smooth, &smooth).total;
+  EXPECT_NEAR(l_ppo + l_bc + l_smooth, report.total, 1e-12);
+  EXPECT_LT(relativeError(g_ppo + g_bc + g_smooth, grad), 1e-12);
   EXPECT_EQ(g_bc.tail(ac.numParameters() - ac.criticOffset()).norm(), 0.0);  // BC never touches the critic
+  // The smoothness term moves the actor's outputs only: no log-std, no critic.
+  EXPECT_GT(g_smooth.head(ac.logStdOffset()).norm(), 0.0);
+  EXPECT_EQ(g_smooth.tail(ac.numParameters() - ac.logStdOffset()).norm(), 0.0);
 }
 
 }  // namespace

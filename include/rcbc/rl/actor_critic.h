@@ -66,6 +66,18 @@ struct BcBatch {
   int size() const { return static_cast<int>(inputs.cols()); }
 };
 
+// CAPS's temporal smoothness term (Mysore et al. 2021) on pairs of consecutive steps of one
+// episode: coef * mean_j ||out(inputs_j) - out(next_inputs_j)||_2 over the actor's outputs
+// (Gaussian means, or logits). The plain norm, not its square, as CAPS has it: the gradient's
+// pull does not fade for the small step-to-step changes that make the steering jitter.
+template <typename Scalar>
+struct SmoothnessBatch {
+  nn::Matrix<Scalar> inputs;       // input x P: s_t
+  nn::Matrix<Scalar> next_inputs;  // input x P: s_{t+1} of the same episode
+  double coef = 0.0;
+  int size() const { return static_cast<int>(inputs.cols()); }
+};
+
 struct LossCoefficients {
   double clip_range = 0.2;
   double value_coef = 0.5;
@@ -82,6 +94,7 @@ struct LossReport {
   double bc_trimmed = 0.0;  // share of BC pairs the trim left out
   double approx_kl = 0.0;   // mean (r - 1) - log r
   double clip_fraction = 0.0;
+  double action_change = 0.0;  // mean ||out(s_t) - out(s_{t+1})|| of the smoothness pairs
 };
 
 template <typename Scalar>
@@ -142,9 +155,11 @@ class ActorCritic {
   //         + value_coef * mean_i (V_i - R_i)^2                           (ppo)
   //         - entropy_coef * mean entropy                                 (ppo)
   //         + mean_j v_j * -log pi(a_j | s_j)                             (bc, v = weights)
-  // Either batch may be null (pure PPO, pure BC); with ppo == null no critic term is formed.
+  //         + coef * mean_k ||out(s_k) - out(s'_k)||                      (smoothness)
+  // Any batch may be null (pure PPO, pure BC); with ppo == null no critic term is formed.
   LossReport lossAndGradient(const PpoBatch<Scalar>* ppo, const BcBatch<Scalar>* bc,
-                             const LossCoefficients& coefficients, Vec& grad) const;
+                             const LossCoefficients& coefficients, Vec& grad,
+                             const SmoothnessBatch<Scalar>* smoothness = nullptr) const;
 
   // Tensors "<prefix>parameters", normaliser "<prefix>normalizer/..."; metadata: observation
   // and action spec, hidden sizes, activation, alpha-conditioned flag.
@@ -180,6 +195,8 @@ class ActorCritic {
   void addValueTerm(const PpoBatch<Scalar>& batch, const LossCoefficients& coefficients, Vec& grad,
                     LossReport& report, double& total) const;
   void addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, LossReport& report, double& total) const;
+  void addSmoothnessTerm(const SmoothnessBatch<Scalar>& batch, Vec& grad, LossReport& report,
+                         double& total) const;
   // Actor outputs for `inputs` (into cache) and log pi(actions) under log_std; returns the outputs.
   const Mat& actorLogProbs(const Eigen::Ref<const Mat>& inputs, const Eigen::Ref<const Mat>& actions,
                            const Eigen::Ref<const Vec>& log_std, ActorCache<Scalar>& cache,
@@ -196,7 +213,7 @@ class ActorCritic {
   nn::RunningNormalizer normalizer_;
   double alpha_ = 1.0;
   // Scratch for the single-step and batch paths (mutable: const methods reuse the buffers).
-  mutable ActorCache<Scalar> actor_cache_, bc_cache_;
+  mutable ActorCache<Scalar> actor_cache_, bc_cache_, next_cache_;
   mutable nn::MlpCache<Scalar> critic_cache_;
   mutable Mat scratch_input_, d_out_, d_bc_out_, d_value_;
   mutable Vec raw_scratch_;

@@ -36,6 +36,7 @@ struct UpdateSummary {  // means over the minibatches
   double policy_loss = 0.0, value_loss = 0.0, entropy = 0.0, approx_kl = 0.0, clip_fraction = 0.0;
   bool with_bc = false;  // a BC minibatch joined every update
   double bc_nll = 0.0, bc_trimmed = 0.0;
+  double action_change = 0.0;  // with action_smoothness: mean ||mu(s_t) - mu(s_{t+1})||
 };
 
 class PpoUpdate {
@@ -43,6 +44,9 @@ class PpoUpdate {
   PpoUpdate() = default;
   PpoUpdate(int num_parameters, const PpoConfig& config);
   UpdateSummary run(Policy& policy, const RolloutBuffer& buffer, Rng& rng, UpdateTerms& terms);
+  // The minibatch's pairs (buffer indices) whose next stored step is of the same episode and env.
+  static void gatherSmoothnessPairs(const RolloutBuffer& buffer, const int* pairs, int count,
+                                    SmoothnessBatch<float>& out);
   // Adam's state ("adam/m", "adam/v", "adam/t"); load() keeps it when the file has none.
   void save(nn::Checkpoint& checkpoint) const;
   void load(const nn::Checkpoint& checkpoint);
@@ -51,9 +55,11 @@ class PpoUpdate {
   double clip_range_ = 0.2, value_coef_ = 0.5, entropy_coef_ = 0.0, max_grad_norm_ = 0.5;
   int minibatch_size_ = 64, epochs_ = 10;
   bool normalize_advantages_ = true;
+  double action_smoothness_ = 0.0;
   nn::Adam<float> adam_;
   Eigen::VectorXf grad_;
   PpoBatch<float> batch_;
+  SmoothnessBatch<float> smoothness_;
   std::vector<int> order_;
 };
 

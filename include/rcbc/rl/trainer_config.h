@@ -45,6 +45,9 @@ struct PpoConfig {
   // cannot be combined with the critic-based constraints (CriticQ, model correction).
   bool normalize_rewards = false;
   int max_episode_steps = 0;  // > 0: the trainer truncates longer episodes itself
+  // > 0: CAPS's temporal smoothness term (SmoothnessBatch) in every minibatch, over its steps
+  // whose next step is of the same episode and env; 0: off (the paper's losses, bit-identical).
+  double action_smoothness = 0.0;
 };
 
 struct RcbcConfig {

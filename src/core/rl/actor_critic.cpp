@@ -167,7 +167,8 @@ const typename ActorCritic<Scalar>::Mat& ActorCritic<Scalar>::actorLogProbs(
 
 template <typename Scalar>
 LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, const BcBatch<Scalar>* bc,
-                                                const LossCoefficients& coefficients, Vec& grad) const {
+                                                const LossCoefficients& coefficients, Vec& grad,
+                                                const SmoothnessBatch<Scalar>* smoothness) const {
   grad.setZero(numParameters());
   LossReport report;
   double total = 0.0;  // accumulated term by term, in this order
@@ -176,6 +177,7 @@ LossReport ActorCritic<Scalar>::lossAndGradient(const PpoBatch<Scalar>* ppo, con
     addValueTerm(*ppo, coefficients, grad, report, total);
   }
   if (bc != nullptr && bc->size() > 0) addBcTerm(*bc, grad, report, total);
+  if (smoothness != nullptr && smoothness->size() > 0) addSmoothnessTerm(*smoothness, grad, report, total);
   report.total = total;
   return report;
 }
@@ -305,6 +307,28 @@ void ActorCritic<Scalar>::addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, Los
     }
   }
   actor_.backward(parameters_.data(), bc_cache_, d_bc_out_, grad.data());
+}
+
+// Temporal smoothness: both steps' outputs move towards each other, by coef / P along the unit
+// difference (no gradient where they already agree).
+template <typename Scalar>
+void ActorCritic<Scalar>::addSmoothnessTerm(const SmoothnessBatch<Scalar>& batch, Vec& grad,
+                                            LossReport& report, double& total) const {
+  const int pairs = batch.size();
+  const Mat& out = actor_.forward(parameters_.data(), batch.inputs, bc_cache_);
+  const Mat& next_out = actor_.forward(parameters_.data(), batch.next_inputs, next_cache_);
+  d_bc_out_ = out - next_out;
+  double change = 0.0;
+  for (int j = 0; j < pairs; ++j) {
+    const double norm = static_cast<double>(d_bc_out_.col(j).norm());
+    change += norm;
+    d_bc_out_.col(j) *= static_cast<Scalar>(norm > 1e-12 ? batch.coef / (pairs * norm) : 0.0);
+  }
+  report.action_change = change / pairs;
+  total += batch.coef * report.action_change;
+  actor_.backward(parameters_.data(), bc_cache_, d_bc_out_, grad.data());
+  d_bc_out_ = -d_bc_out_;
+  actor_.backward(parameters_.data(), next_cache_, d_bc_out_, grad.data());
 }
 
 template <typename Scalar>

@@ -20,7 +20,8 @@ PpoUpdate::PpoUpdate(int num_parameters, const PpoConfig& config)
       max_grad_norm_(config.max_grad_norm),
       minibatch_size_(config.minibatch_size),
       epochs_(config.epochs),
-      normalize_advantages_(config.normalize_advantages) {
+      normalize_advantages_(config.normalize_advantages),
+      action_smoothness_(config.action_smoothness) {
   nn::AdamConfig adam_config;
   adam_config.learning_rate = config.learning_rate;
   adam_ = nn::Adam<float>(num_parameters, adam_config);
@@ -65,7 +66,13 @@ UpdateSummary PpoUpdate::run(Policy& policy, const RolloutBuffer& buffer, Rng& r
       }
       terms.actorWeights(order_.data() + start, n, b.actor_weights);
       const BcBatch<float>* bc = terms.bcBatch(rng);
-      const LossReport r = policy.lossAndGradient(&b, bc, coefficients, grad_);
+      const SmoothnessBatch<float>* smooth = nullptr;
+      if (action_smoothness_ > 0.0) {
+        gatherSmoothnessPairs(buffer, order_.data() + start, n, smoothness_);
+        smoothness_.coef = action_smoothness_;
+        smooth = &smoothness_;
+      }
+      const LossReport r = policy.lossAndGradient(&b, bc, coefficients, grad_, smooth);
       nn::clipGradientNorm<float>(grad_, max_grad_norm_);
       adam_.step(policy.parameters(), grad_);
       sum.policy_loss += r.policy_loss;
@@ -75,15 +82,35 @@ UpdateSummary PpoUpdate::run(Policy& policy, const RolloutBuffer& buffer, Rng& r
       sum.bc_trimmed += r.bc_trimmed;
       sum.approx_kl += r.approx_kl;
       sum.clip_fraction += r.clip_fraction;
+      sum.action_change += r.action_change;
       ++batches;
       if (bc != nullptr) ++bc_batches;
     }
   }
   for (double* v : {&sum.policy_loss, &sum.value_loss, &sum.entropy, &sum.bc_nll, &sum.bc_trimmed,
-                    &sum.approx_kl, &sum.clip_fraction})
+                    &sum.approx_kl, &sum.clip_fraction, &sum.action_change})
     *v /= batches;
   sum.with_bc = bc_batches > 0;
   return sum;
+}
+
+void PpoUpdate::gatherSmoothnessPairs(const RolloutBuffer& buffer, const int* pairs, int count,
+                                      SmoothnessBatch<float>& out) {
+  int m = 0;
+  for (int k = 0; k < count; ++k) {
+    const int t = pairs[k];
+    if (t + 1 < buffer.size && !buffer.episodeEnds(t) && !buffer.cut[t]) ++m;
+  }
+  out.inputs.resize(buffer.inputs.rows(), m);
+  out.next_inputs.resize(buffer.inputs.rows(), m);
+  m = 0;
+  for (int k = 0; k < count; ++k) {
+    const int t = pairs[k];
+    if (t + 1 >= buffer.size || buffer.episodeEnds(t) || buffer.cut[t]) continue;
+    out.inputs.col(m) = buffer.inputs.col(t);
+    out.next_inputs.col(m) = buffer.inputs.col(t + 1);
+    ++m;
+  }
 }
 
 void PpoUpdate::save(nn::Checkpoint& checkpoint) const {

@@ -1,0 +1,100 @@
+// PpoUpdate's temporal smoothness term: which pairs it takes from a rollout, and that an update
+// with it makes the policy's output change less from step to step than the same update without.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "rcbc/nn/distributions.h"
+#include "rcbc/rl/ppo_update.h"
+#include "rcbc/rl/trainer_config.h"
+
+using rcbc::rl::Policy;
+using rcbc::rl::PpoUpdate;
+using rcbc::rl::RolloutBuffer;
+
+namespace {
+
+rcbc::envs::Space box(int n) {
+  return rcbc::envs::Space::box(Eigen::VectorXd::Constant(n, -1.0), Eigen::VectorXd::Constant(n, 1.0));
+}
+
+// A rollout of `steps` steps along a smooth random walk of the observation, with the policy's
+// own sampled actions and random advantages (so PPO moves the policy).
+RolloutBuffer walkRollout(const Policy& policy, int steps, rcbc::Rng& rng) {
+  RolloutBuffer b;
+  b.reset(policy.inputSize(), policy.actionSize(), steps);
+  Eigen::VectorXf s = Eigen::VectorXf::Zero(policy.inputSize());
+  Eigen::VectorXd env_action;
+  Eigen::VectorXf raw(policy.actionSize());
+  for (int t = 0; t < steps; ++t) {
+    for (int i = 0; i < s.size(); ++i) s[i] += 0.3f * static_cast<float>(rcbc::nn::standardNormal(rng));
+    b.inputs.col(t) = s;
+    double log_prob = 0.0, value = 0.0;
+    policy.act(b.inputs.col(t), rng, false, env_action, raw, log_prob, value);
+    b.actions.col(t) = raw;
+    b.log_probs[t] = static_cast<float>(log_prob);
+    b.values[t] = static_cast<float>(value);
+    b.advantages[t] = static_cast<float>(rcbc::nn::standardNormal(rng));
+    b.returns[t] = b.values[t] + b.advantages[t];
+  }
+  b.size = steps;
+  return b;
+}
+
+// Mean ||mu(s_t) - mu(s_{t+1})|| over the rollout's consecutive steps.
+double meanActionChange(const Policy& policy, const RolloutBuffer& b) {
+  rcbc::rl::ActorCache<float> cache;
+  const Eigen::MatrixXf out =
+      policy.actor().forward(policy.parameters().data(), b.inputs.leftCols(b.size), cache);
+  double sum = 0.0;
+  for (int t = 0; t + 1 < b.size; ++t) sum += (out.col(t + 1) - out.col(t)).norm();
+  return sum / (b.size - 1);
+}
+
+struct NoTerms : rcbc::rl::UpdateTerms {};
+
+}  // namespace
+
+TEST(PpoUpdateTest, SmoothnessPairsStayInsideEpisodesAndEnvs) {
+  RolloutBuffer b;
+  b.reset(2, 1, 6);
+  b.size = 6;
+  for (int t = 0; t < 6; ++t) b.inputs.col(t).setConstant(static_cast<float>(t));
+  b.terminated[1] = 1;  // 1 -> 2 crosses an episode end
+  b.truncated[3] = 1;   // 3 -> 4 too
+  b.cut[4] = 1;         // 4 -> 5 crosses to another env's slice; 5 is the last step
+  rcbc::rl::SmoothnessBatch<float> out;
+  const int pairs[] = {5, 0, 1, 2, 3, 4};
+  PpoUpdate::gatherSmoothnessPairs(b, pairs, 6, out);
+  ASSERT_EQ(out.size(), 2);
+  EXPECT_EQ(out.inputs(0, 0), 0.0f);
+  EXPECT_EQ(out.next_inputs(0, 0), 1.0f);
+  EXPECT_EQ(out.inputs(0, 1), 2.0f);
+  EXPECT_EQ(out.next_inputs(0, 1), 3.0f);
+}
+
+TEST(PpoUpdateTest, SmoothnessTermMakesTheActionChangeLessBetweenSteps) {
+  rcbc::Rng init(5);
+  rcbc::rl::ActorCriticConfig cfg;
+  cfg.hidden_sizes = {16, 16};
+  const Policy start(box(4), box(2), cfg, init);
+  double change[2];
+  for (int smooth = 0; smooth < 2; ++smooth) {
+    Policy policy = start;
+    rcbc::rl::PpoConfig ppo;
+    ppo.epochs = 4;
+    ppo.action_smoothness = smooth ? 1.0 : 0.0;
+    PpoUpdate update(policy.numParameters(), ppo);
+    rcbc::Rng rng(9);
+    NoTerms terms;
+    for (int iteration = 0; iteration < 10; ++iteration) {
+      const RolloutBuffer b = walkRollout(policy, 512, rng);
+      update.run(policy, b, rng, terms);
+    }
+    rcbc::Rng eval_rng(11);
+    change[smooth] = meanActionChange(policy, walkRollout(policy, 512, eval_rng));
+  }
+  std::printf("mean action change per step: without the term %.4f, with it %.4f\n", change[0], change[1]);
+  // PPO on random advantages grows the output weights; the term holds the change down.
+  EXPECT_LT(change[1], 0.5 * change[0]) << "without " << change[0] << ", with " << change[1];
+}
