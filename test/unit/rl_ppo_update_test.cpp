@@ -41,13 +41,13 @@ RolloutBuffer walkRollout(const Policy& policy, int steps, rcbc::Rng& rng) {
   return b;
 }
 
-// Mean ||mu(s_t) - mu(s_{t+1})|| over the rollout's consecutive steps.
+// Mean |mu(s_t) - mu(s_{t+1})|_1 over the rollout's consecutive steps.
 double meanActionChange(const Policy& policy, const RolloutBuffer& b) {
   rcbc::rl::ActorCache<float> cache;
   const Eigen::MatrixXf out =
       policy.actor().forward(policy.parameters().data(), b.inputs.leftCols(b.size), cache);
   double sum = 0.0;
-  for (int t = 0; t + 1 < b.size; ++t) sum += (out.col(t + 1) - out.col(t)).norm();
+  for (int t = 0; t + 1 < b.size; ++t) sum += (out.col(t + 1) - out.col(t)).cwiseAbs().sum();
   return sum / (b.size - 1);
 }
 

@@ -66,10 +66,11 @@ struct BcBatch {
   int size() const { return static_cast<int>(inputs.cols()); }
 };
 
-// CAPS's temporal smoothness term (Mysore et al. 2021) on pairs of consecutive steps of one
-// episode: coef * mean_j ||out(inputs_j) - out(next_inputs_j)||_2 over the actor's outputs
-// (Gaussian means, or logits). The plain norm, not its square, as CAPS has it: the gradient's
-// pull does not fade for the small step-to-step changes that make the steering jitter.
+// A temporal smoothness term after CAPS (Mysore et al. 2021) on pairs of consecutive steps of
+// one episode: coef * mean_j sum_i |out_i(inputs_j) - out_i(next_inputs_j)| over the actor's
+// outputs (Gaussian means, or logits). Per dimension and not squared (CAPS takes the L2 norm of
+// the difference): every dimension gets the same pull however small its change, so steering
+// jitter of 0.001 is held down even while the throttle changes by 0.5.
 template <typename Scalar>
 struct SmoothnessBatch {
   nn::Matrix<Scalar> inputs;       // input x P: s_t
@@ -94,7 +95,7 @@ struct LossReport {
   double bc_trimmed = 0.0;  // share of BC pairs the trim left out
   double approx_kl = 0.0;   // mean (r - 1) - log r
   double clip_fraction = 0.0;
-  double action_change = 0.0;  // mean ||out(s_t) - out(s_{t+1})|| of the smoothness pairs
+  double action_change = 0.0;  // mean sum_i |out_i(s_t) - out_i(s_{t+1})| of the smoothness pairs
 };
 
 template <typename Scalar>
@@ -155,7 +156,7 @@ class ActorCritic {
   //         + value_coef * mean_i (V_i - R_i)^2                           (ppo)
   //         - entropy_coef * mean entropy                                 (ppo)
   //         + mean_j v_j * -log pi(a_j | s_j)                             (bc, v = weights)
-  //         + coef * mean_k ||out(s_k) - out(s'_k)||                      (smoothness)
+  //         + coef * mean_k |out(s_k) - out(s'_k)|_1                      (smoothness)
   // Any batch may be null (pure PPO, pure BC); with ppo == null no critic term is formed.
   LossReport lossAndGradient(const PpoBatch<Scalar>* ppo, const BcBatch<Scalar>* bc,
                              const LossCoefficients& coefficients, Vec& grad,

@@ -36,7 +36,7 @@ struct UpdateSummary {  // means over the minibatches
   double policy_loss = 0.0, value_loss = 0.0, entropy = 0.0, approx_kl = 0.0, clip_fraction = 0.0;
   bool with_bc = false;  // a BC minibatch joined every update
   double bc_nll = 0.0, bc_trimmed = 0.0;
-  double action_change = 0.0;  // with action_smoothness: mean ||mu(s_t) - mu(s_{t+1})||
+  double action_change = 0.0;  // with action_smoothness: mean |mu(s_t) - mu(s_{t+1})|_1
 };
 
 class PpoUpdate {

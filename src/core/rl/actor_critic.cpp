@@ -309,8 +309,8 @@ void ActorCritic<Scalar>::addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, Los
   actor_.backward(parameters_.data(), bc_cache_, d_bc_out_, grad.data());
 }
 
-// Temporal smoothness: both steps' outputs move towards each other, by coef / P along the unit
-// difference (no gradient where they already agree).
+// Temporal smoothness: in every output dimension both steps move towards each other by
+// coef / P (no pull where they already agree).
 template <typename Scalar>
 void ActorCritic<Scalar>::addSmoothnessTerm(const SmoothnessBatch<Scalar>& batch, Vec& grad,
                                             LossReport& report, double& total) const {
@@ -318,14 +318,10 @@ void ActorCritic<Scalar>::addSmoothnessTerm(const SmoothnessBatch<Scalar>& batch
   const Mat& out = actor_.forward(parameters_.data(), batch.inputs, bc_cache_);
   const Mat& next_out = actor_.forward(parameters_.data(), batch.next_inputs, next_cache_);
   d_bc_out_ = out - next_out;
-  double change = 0.0;
-  for (int j = 0; j < pairs; ++j) {
-    const double norm = static_cast<double>(d_bc_out_.col(j).norm());
-    change += norm;
-    d_bc_out_.col(j) *= static_cast<Scalar>(norm > 1e-12 ? batch.coef / (pairs * norm) : 0.0);
-  }
-  report.action_change = change / pairs;
+  report.action_change = static_cast<double>(d_bc_out_.cwiseAbs().sum()) / pairs;
   total += batch.coef * report.action_change;
+  const auto step = static_cast<Scalar>(batch.coef / pairs);
+  d_bc_out_ = d_bc_out_.unaryExpr([step](Scalar d) { return d > 0 ? step : (d < 0 ? -step : Scalar(0)); });
   actor_.backward(parameters_.data(), bc_cache_, d_bc_out_, grad.data());
   d_bc_out_ = -d_bc_out_;
   actor_.backward(parameters_.data(), next_cache_, d_bc_out_, grad.data());
