@@ -43,7 +43,8 @@ void setAlphaRow(Eigen::MatrixXd& inputs, int row) {
   for (int j = 0; j < inputs.cols(); ++j) inputs(row, j) = alphas[j % 6];
 }
 
-void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend = false) {
+void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend = false,
+                       int smoothness_order = 1) {
   rcbc::Rng rng(17);
   const int obs = 3, n = 6, m = 5;
   const auto act_space = discrete ? rcbc::envs::Space::discrete(4) : box(2, -1, 1);
@@ -90,16 +91,14 @@ void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend =
   bc.weights.resize(m);
   bc.weights << 0.8, 0.1, 0.5, 0.5, 0.3;
 
-  // Temporal smoothness pairs: s' near s (as consecutive steps are), never equal.
+  // Temporal smoothness runs s, s', s'' near each other (as consecutive steps are), never equal.
   rcbc::rl::SmoothnessBatch<double> smooth;
-  smooth.inputs.resize(ac.inputSize(), m);
-  randomize(smooth.inputs, rng);
-  smooth.next_inputs.resize(ac.inputSize(), m);
-  randomize(smooth.next_inputs, rng, 0.1);
-  smooth.next_inputs += smooth.inputs;
-  if (alpha_blend) {
-    setAlphaRow(smooth.inputs, obs);
-    smooth.next_inputs.row(obs) = smooth.inputs.row(obs);
+  smooth.order = smoothness_order;
+  for (int k = 0; k <= smooth.order; ++k) {
+    smooth.steps[k].resize(ac.inputSize(), m);
+    randomize(smooth.steps[k], rng, k == 0 ? 1.0 : 0.1);
+    if (k > 0) smooth.steps[k] += smooth.steps[0];
+    if (alpha_blend) setAlphaRow(smooth.steps[k], obs);
   }
   smooth.coef = 0.7;
 
@@ -145,6 +144,10 @@ TEST(ActorCriticTest, CategoricalLossGradient) { checkLossGradient(true, false);
 TEST(ActorCriticTest, AlphaConditionedLossGradient) { checkLossGradient(false, true); }
 TEST(ActorCriticTest, AlphaBlendLossGradient) { checkLossGradient(false, true, true); }
 TEST(ActorCriticTest, AlphaBlendCategoricalLossGradient) { checkLossGradient(true, true, true); }
+TEST(ActorCriticTest, SecondDifferenceSmoothnessLossGradient) { checkLossGradient(false, false, false, 2); }
+TEST(ActorCriticTest, AlphaBlendSecondDifferenceSmoothnessLossGradient) {
+  checkLossGradient(false, true, true, 2);
+}
 
 // Two single-head policies with their own normalisers, composed into the heads of an
 // alpha-blended one with a third normaliser: at alpha 0 it acts as the first, at alpha 1 as the

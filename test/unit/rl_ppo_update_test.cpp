@@ -55,7 +55,7 @@ struct NoTerms : rcbc::rl::UpdateTerms {};
 
 }  // namespace
 
-TEST(PpoUpdateTest, SmoothnessPairsStayInsideEpisodesAndEnvs) {
+TEST(PpoUpdateTest, SmoothnessRunsStayInsideEpisodesAndEnvs) {
   RolloutBuffer b;
   b.reset(2, 1, 6);
   b.size = 6;
@@ -64,13 +64,23 @@ TEST(PpoUpdateTest, SmoothnessPairsStayInsideEpisodesAndEnvs) {
   b.truncated[3] = 1;   // 3 -> 4 too
   b.cut[4] = 1;         // 4 -> 5 crosses to another env's slice; 5 is the last step
   rcbc::rl::SmoothnessBatch<float> out;
-  const int pairs[] = {5, 0, 1, 2, 3, 4};
-  PpoUpdate::gatherSmoothnessPairs(b, pairs, 6, out);
+  const int starts[] = {5, 0, 1, 2, 3, 4};
+  PpoUpdate::gatherSmoothnessRuns(b, starts, 6, 1, out);
   ASSERT_EQ(out.size(), 2);
-  EXPECT_EQ(out.inputs(0, 0), 0.0f);
-  EXPECT_EQ(out.next_inputs(0, 0), 1.0f);
-  EXPECT_EQ(out.inputs(0, 1), 2.0f);
-  EXPECT_EQ(out.next_inputs(0, 1), 3.0f);
+  EXPECT_EQ(out.steps[0](0, 0), 0.0f);
+  EXPECT_EQ(out.steps[1](0, 0), 1.0f);
+  EXPECT_EQ(out.steps[0](0, 1), 2.0f);
+  EXPECT_EQ(out.steps[1](0, 1), 3.0f);
+  // Second differences need three steps of one episode: none here, one once step 1 goes on.
+  PpoUpdate::gatherSmoothnessRuns(b, starts, 6, 2, out);
+  EXPECT_EQ(out.size(), 0);
+  b.terminated[1] = 0;
+  PpoUpdate::gatherSmoothnessRuns(b, starts, 6, 2, out);
+  ASSERT_EQ(out.size(), 2);  // 0, 1, 2 and 1, 2, 3
+  EXPECT_EQ(out.steps[0](0, 0), 0.0f);
+  EXPECT_EQ(out.steps[2](0, 0), 2.0f);
+  EXPECT_EQ(out.steps[0](0, 1), 1.0f);
+  EXPECT_EQ(out.steps[2](0, 1), 3.0f);
 }
 
 TEST(PpoUpdateTest, SmoothnessTermMakesTheActionChangeLessBetweenSteps) {

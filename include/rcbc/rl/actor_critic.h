@@ -66,17 +66,20 @@ struct BcBatch {
   int size() const { return static_cast<int>(inputs.cols()); }
 };
 
-// A temporal smoothness term after CAPS (Mysore et al. 2021) on pairs of consecutive steps of
-// one episode: coef * mean_j sum_i |out_i(inputs_j) - out_i(next_inputs_j)| over the actor's
-// outputs (Gaussian means, or logits). Per dimension and not squared (CAPS takes the L2 norm of
-// the difference): every dimension gets the same pull however small its change, so steering
-// jitter of 0.001 is held down even while the throttle changes by 0.5.
+// A temporal smoothness term after CAPS (Mysore et al. 2021) on runs of consecutive steps of one
+// episode: coef * mean_j sum_i |D_i| over the actor's outputs (Gaussian means, or logits), where
+// D is the first difference out(s_t) - out(s_t+1) (order 1) or the second one
+// out(s_t) - 2 out(s_t+1) + out(s_t+2) (order 2). Per dimension and not squared (CAPS takes
+// the L2 norm of the first difference): every dimension gets the same pull however small its
+// change, so steering jitter of 0.001 is held down even while the throttle changes by 0.5. The
+// second difference leaves a steady ramp of the steering (a smooth turn-in) alone and penalises
+// only its wiggles, which is what CAPS Sm measures.
 template <typename Scalar>
 struct SmoothnessBatch {
-  nn::Matrix<Scalar> inputs;       // input x P: s_t
-  nn::Matrix<Scalar> next_inputs;  // input x P: s_{t+1} of the same episode
+  nn::Matrix<Scalar> steps[3];  // input x P each: s_t, s_t+1 (and s_t+2 for order 2)
+  int order = 1;                // 1 or 2
   double coef = 0.0;
-  int size() const { return static_cast<int>(inputs.cols()); }
+  int size() const { return static_cast<int>(steps[0].cols()); }
 };
 
 struct LossCoefficients {
@@ -156,7 +159,7 @@ class ActorCritic {
   //         + value_coef * mean_i (V_i - R_i)^2                           (ppo)
   //         - entropy_coef * mean entropy                                 (ppo)
   //         + mean_j v_j * -log pi(a_j | s_j)                             (bc, v = weights)
-  //         + coef * mean_k |out(s_k) - out(s'_k)|_1                      (smoothness)
+  //         + coef * mean_k |difference of out along s_k, s_k+1(, s_k+2)|_1 (smoothness)
   // Any batch may be null (pure PPO, pure BC); with ppo == null no critic term is formed.
   LossReport lossAndGradient(const PpoBatch<Scalar>* ppo, const BcBatch<Scalar>* bc,
                              const LossCoefficients& coefficients, Vec& grad,
@@ -214,9 +217,9 @@ class ActorCritic {
   nn::RunningNormalizer normalizer_;
   double alpha_ = 1.0;
   // Scratch for the single-step and batch paths (mutable: const methods reuse the buffers).
-  mutable ActorCache<Scalar> actor_cache_, bc_cache_, next_cache_;
+  mutable ActorCache<Scalar> actor_cache_, bc_cache_, smooth_caches_[3];
   mutable nn::MlpCache<Scalar> critic_cache_;
-  mutable Mat scratch_input_, d_out_, d_bc_out_, d_value_;
+  mutable Mat scratch_input_, d_out_, d_bc_out_, d_value_, d_smooth_;
   mutable Vec raw_scratch_;
   mutable Row row_a_, row_b_, row_c_, row_d_;
 };

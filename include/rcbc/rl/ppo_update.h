@@ -36,7 +36,7 @@ struct UpdateSummary {  // means over the minibatches
   double policy_loss = 0.0, value_loss = 0.0, entropy = 0.0, approx_kl = 0.0, clip_fraction = 0.0;
   bool with_bc = false;  // a BC minibatch joined every update
   double bc_nll = 0.0, bc_trimmed = 0.0;
-  double action_change = 0.0;  // with action_smoothness: mean |mu(s_t) - mu(s_{t+1})|_1
+  double action_change = 0.0;  // with action_smoothness: mean |difference of mu|_1 (SmoothnessBatch)
 };
 
 class PpoUpdate {
@@ -44,9 +44,10 @@ class PpoUpdate {
   PpoUpdate() = default;
   PpoUpdate(int num_parameters, const PpoConfig& config);
   UpdateSummary run(Policy& policy, const RolloutBuffer& buffer, Rng& rng, UpdateTerms& terms);
-  // The minibatch's pairs (buffer indices) whose next stored step is of the same episode and env.
-  static void gatherSmoothnessPairs(const RolloutBuffer& buffer, const int* pairs, int count,
-                                    SmoothnessBatch<float>& out);
+  // The minibatch's steps (buffer indices) whose next `order` stored steps are of the same
+  // episode and env, each with those steps.
+  static void gatherSmoothnessRuns(const RolloutBuffer& buffer, const int* starts, int count, int order,
+                                   SmoothnessBatch<float>& out);
   // Adam's state ("adam/m", "adam/v", "adam/t"); load() keeps it when the file has none.
   void save(nn::Checkpoint& checkpoint) const;
   void load(const nn::Checkpoint& checkpoint);
@@ -56,6 +57,7 @@ class PpoUpdate {
   int minibatch_size_ = 64, epochs_ = 10;
   bool normalize_advantages_ = true;
   double action_smoothness_ = 0.0;
+  int action_smoothness_order_ = 1;
   nn::Adam<float> adam_;
   Eigen::VectorXf grad_;
   PpoBatch<float> batch_;

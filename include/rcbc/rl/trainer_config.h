@@ -48,6 +48,7 @@ struct PpoConfig {
   // > 0: CAPS's temporal smoothness term (SmoothnessBatch) in every minibatch, over its steps
   // whose next step is of the same episode and env; 0: off (the paper's losses, bit-identical).
   double action_smoothness = 0.0;
+  int action_smoothness_order = 1;  // 1: first differences of the action, 2: second differences
 };
 
 struct RcbcConfig {

@@ -309,22 +309,31 @@ void ActorCritic<Scalar>::addBcTerm(const BcBatch<Scalar>& batch, Vec& grad, Los
   actor_.backward(parameters_.data(), bc_cache_, d_bc_out_, grad.data());
 }
 
-// Temporal smoothness: in every output dimension both steps move towards each other by
-// coef / P (no pull where they already agree).
+// Temporal smoothness: the difference D = sum_k c_k out(s_t+k) (c = 1, -1 or 1, -2, 1), and
+// d|D_i|/d out_i(s_t+k) = c_k sign(D_i), scaled by coef / P.
 template <typename Scalar>
 void ActorCritic<Scalar>::addSmoothnessTerm(const SmoothnessBatch<Scalar>& batch, Vec& grad,
                                             LossReport& report, double& total) const {
+  if (batch.order != 1 && batch.order != 2)
+    throw std::invalid_argument("SmoothnessBatch: order must be 1 or 2, not " + std::to_string(batch.order));
+  static constexpr double kCoefficients[2][3] = {{1.0, -1.0, 0.0}, {1.0, -2.0, 1.0}};
+  const double* c = kCoefficients[batch.order - 1];
   const int pairs = batch.size();
-  const Mat& out = actor_.forward(parameters_.data(), batch.inputs, bc_cache_);
-  const Mat& next_out = actor_.forward(parameters_.data(), batch.next_inputs, next_cache_);
-  d_bc_out_ = out - next_out;
-  report.action_change = static_cast<double>(d_bc_out_.cwiseAbs().sum()) / pairs;
+  for (int k = 0; k <= batch.order; ++k) {
+    const Mat& out = actor_.forward(parameters_.data(), batch.steps[k], smooth_caches_[k]);
+    if (k == 0)
+      d_smooth_ = out;
+    else
+      d_smooth_ += static_cast<Scalar>(c[k]) * out;
+  }
+  report.action_change = static_cast<double>(d_smooth_.cwiseAbs().sum()) / pairs;
   total += batch.coef * report.action_change;
   const auto step = static_cast<Scalar>(batch.coef / pairs);
-  d_bc_out_ = d_bc_out_.unaryExpr([step](Scalar d) { return d > 0 ? step : (d < 0 ? -step : Scalar(0)); });
-  actor_.backward(parameters_.data(), bc_cache_, d_bc_out_, grad.data());
-  d_bc_out_ = -d_bc_out_;
-  actor_.backward(parameters_.data(), next_cache_, d_bc_out_, grad.data());
+  d_smooth_ = d_smooth_.unaryExpr([step](Scalar d) { return d > 0 ? step : (d < 0 ? -step : Scalar(0)); });
+  for (int k = 0; k <= batch.order; ++k) {
+    d_out_ = static_cast<Scalar>(c[k]) * d_smooth_;
+    actor_.backward(parameters_.data(), smooth_caches_[k], d_out_, grad.data());
+  }
 }
 
 template <typename Scalar>

@@ -21,7 +21,8 @@ PpoUpdate::PpoUpdate(int num_parameters, const PpoConfig& config)
       minibatch_size_(config.minibatch_size),
       epochs_(config.epochs),
       normalize_advantages_(config.normalize_advantages),
-      action_smoothness_(config.action_smoothness) {
+      action_smoothness_(config.action_smoothness),
+      action_smoothness_order_(config.action_smoothness_order) {
   nn::AdamConfig adam_config;
   adam_config.learning_rate = config.learning_rate;
   adam_ = nn::Adam<float>(num_parameters, adam_config);
@@ -68,7 +69,7 @@ UpdateSummary PpoUpdate::run(Policy& policy, const RolloutBuffer& buffer, Rng& r
       const BcBatch<float>* bc = terms.bcBatch(rng);
       const SmoothnessBatch<float>* smooth = nullptr;
       if (action_smoothness_ > 0.0) {
-        gatherSmoothnessPairs(buffer, order_.data() + start, n, smoothness_);
+        gatherSmoothnessRuns(buffer, order_.data() + start, n, action_smoothness_order_, smoothness_);
         smoothness_.coef = action_smoothness_;
         smooth = &smoothness_;
       }
@@ -94,21 +95,22 @@ UpdateSummary PpoUpdate::run(Policy& policy, const RolloutBuffer& buffer, Rng& r
   return sum;
 }
 
-void PpoUpdate::gatherSmoothnessPairs(const RolloutBuffer& buffer, const int* pairs, int count,
-                                      SmoothnessBatch<float>& out) {
+void PpoUpdate::gatherSmoothnessRuns(const RolloutBuffer& buffer, const int* starts, int count, int order,
+                                     SmoothnessBatch<float>& out) {
+  const auto fits = [&](int t) {
+    for (int j = t; j < t + order; ++j)
+      if (j + 1 >= buffer.size || buffer.episodeEnds(j) || buffer.cut[j]) return false;
+    return true;
+  };
   int m = 0;
-  for (int k = 0; k < count; ++k) {
-    const int t = pairs[k];
-    if (t + 1 < buffer.size && !buffer.episodeEnds(t) && !buffer.cut[t]) ++m;
-  }
-  out.inputs.resize(buffer.inputs.rows(), m);
-  out.next_inputs.resize(buffer.inputs.rows(), m);
+  for (int k = 0; k < count; ++k) m += fits(starts[k]) ? 1 : 0;
+  out.order = order;
+  for (int j = 0; j <= order; ++j) out.steps[j].resize(buffer.inputs.rows(), m);
   m = 0;
   for (int k = 0; k < count; ++k) {
-    const int t = pairs[k];
-    if (t + 1 >= buffer.size || buffer.episodeEnds(t) || buffer.cut[t]) continue;
-    out.inputs.col(m) = buffer.inputs.col(t);
-    out.next_inputs.col(m) = buffer.inputs.col(t + 1);
+    const int t = starts[k];
+    if (!fits(t)) continue;
+    for (int j = 0; j <= order; ++j) out.steps[j].col(m) = buffer.inputs.col(t + j);
     ++m;
   }
 }

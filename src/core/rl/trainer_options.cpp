@@ -160,6 +160,7 @@ const std::map<std::string, Setter>& setters() {
     m["ppo.normalize_rewards"] = boolField(RCBC_FIELD(bool, ppo.normalize_rewards));
     m["ppo.max_episode_steps"] = intField(RCBC_FIELD(int, ppo.max_episode_steps), 0, kMaxInt);
     m["ppo.action_smoothness"] = realField(RCBC_FIELD(double, ppo.action_smoothness), 0, kBig);
+    m["ppo.action_smoothness_order"] = intField(RCBC_FIELD(int, ppo.action_smoothness_order), 1, 2);
     m["rcbc.alpha"] = realField(RCBC_FIELD(double, rcbc.alpha), 0, 10);
     m["rcbc.r_max"] = realField(RCBC_FIELD(double, rcbc.r_max), -kBig, kBig);
     m["rcbc.r_base"] = realField(RCBC_FIELD(double, rcbc.r_base), -kBig, kBig);
