@@ -1,5 +1,6 @@
-// PpoUpdate's temporal smoothness term: which pairs it takes from a rollout, and that an update
-// with it makes the policy's output change less from step to step than the same update without.
+// PpoUpdate's smoothness terms: which runs of steps the temporal one takes from a rollout; an
+// update with it changes the output less from step to step, one with the spatial term less under
+// input noise, than the same update without.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -107,4 +108,37 @@ TEST(PpoUpdateTest, SmoothnessTermMakesTheActionChangeLessBetweenSteps) {
   std::printf("mean action change per step: without the term %.4f, with it %.4f\n", change[0], change[1]);
   // PPO on random advantages grows the output weights; the term holds the change down.
   EXPECT_LT(change[1], 0.5 * change[0]) << "without " << change[0] << ", with " << change[1];
+}
+
+TEST(PpoUpdateTest, SpatialTermMakesTheActionLessSensitiveToTheObservation) {
+  rcbc::Rng init(5);
+  rcbc::rl::ActorCriticConfig cfg;
+  cfg.hidden_sizes = {16, 16};
+  const Policy start(box(4), box(2), cfg, init);
+  double sensitivity[2];
+  for (int spatial = 0; spatial < 2; ++spatial) {
+    Policy policy = start;
+    rcbc::rl::PpoConfig ppo;
+    ppo.epochs = 4;
+    ppo.spatial_smoothness = spatial ? 1.0 : 0.0;
+    ppo.spatial_noise = 0.1;
+    PpoUpdate update(policy.numParameters(), ppo);
+    rcbc::Rng rng(9);
+    NoTerms terms;
+    for (int iteration = 0; iteration < 10; ++iteration)
+      update.run(policy, walkRollout(policy, 512, rng), rng, terms);
+    // Mean |mu(x) - mu(x + e)|_1 over fresh inputs and perturbations.
+    rcbc::Rng eval_rng(11);
+    const RolloutBuffer b = walkRollout(policy, 512, eval_rng);
+    Eigen::MatrixXf perturbed = b.inputs;
+    for (int i = 0; i < perturbed.size(); ++i)
+      perturbed.data()[i] += 0.1f * static_cast<float>(rcbc::nn::standardNormal(eval_rng));
+    rcbc::rl::ActorCache<float> c0, c1;
+    const Eigen::MatrixXf a = policy.actor().forward(policy.parameters().data(), b.inputs, c0);
+    const Eigen::MatrixXf p = policy.actor().forward(policy.parameters().data(), perturbed, c1);
+    sensitivity[spatial] = (a - p).cwiseAbs().sum() / b.size;
+  }
+  std::printf("mean action change under input noise: without the term %.4f, with it %.4f\n", sensitivity[0],
+              sensitivity[1]);
+  EXPECT_LT(sensitivity[1], 0.7 * sensitivity[0]);  // measured: 0.4x
 }

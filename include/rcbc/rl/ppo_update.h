@@ -53,11 +53,16 @@ class PpoUpdate {
   void load(const nn::Checkpoint& checkpoint);
 
  private:
+  // CAPS's spatial term on the minibatch's inputs, added to grad_.
+  void addSpatialSmoothness(const Policy& policy, const Eigen::MatrixXf& inputs, Rng& rng);
   double clip_range_ = 0.2, value_coef_ = 0.5, entropy_coef_ = 0.0, max_grad_norm_ = 0.5;
   int minibatch_size_ = 64, epochs_ = 10;
   bool normalize_advantages_ = true;
   double action_smoothness_ = 0.0;
   int action_smoothness_order_ = 1;
+  double spatial_smoothness_ = 0.0, spatial_noise_ = 0.05;
+  Eigen::VectorXf spatial_grad_;
+  SmoothnessBatch<float> spatial_;
   nn::Adam<float> adam_;
   Eigen::VectorXf grad_;
   PpoBatch<float> batch_;

@@ -49,6 +49,10 @@ struct PpoConfig {
   // whose next step is of the same episode and env; 0: off (the paper's losses, bit-identical).
   double action_smoothness = 0.0;
   int action_smoothness_order = 1;  // 1: first differences of the action, 2: second differences
+  // > 0: CAPS's spatial term, coef * mean |mu(x) - mu(x + e)|_1 over the minibatch's inputs x
+  // with e ~ N(0, spatial_noise^2) on the observation rows (normalised units; alpha untouched).
+  double spatial_smoothness = 0.0;
+  double spatial_noise = 0.05;
 };
 
 struct RcbcConfig {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "rcbc/nn/checkpoint.h"
+#include "rcbc/nn/distributions.h"
 #include "rcbc/rl/trainer.h"
 
 namespace rcbc::rl {
@@ -22,7 +23,9 @@ PpoUpdate::PpoUpdate(int num_parameters, const PpoConfig& config)
       epochs_(config.epochs),
       normalize_advantages_(config.normalize_advantages),
       action_smoothness_(config.action_smoothness),
-      action_smoothness_order_(config.action_smoothness_order) {
+      action_smoothness_order_(config.action_smoothness_order),
+      spatial_smoothness_(config.spatial_smoothness),
+      spatial_noise_(config.spatial_noise) {
   nn::AdamConfig adam_config;
   adam_config.learning_rate = config.learning_rate;
   adam_ = nn::Adam<float>(num_parameters, adam_config);
@@ -74,6 +77,7 @@ UpdateSummary PpoUpdate::run(Policy& policy, const RolloutBuffer& buffer, Rng& r
         smooth = &smoothness_;
       }
       const LossReport r = policy.lossAndGradient(&b, bc, coefficients, grad_, smooth);
+      if (spatial_smoothness_ > 0.0) addSpatialSmoothness(policy, b.inputs, rng);
       nn::clipGradientNorm<float>(grad_, max_grad_norm_);
       adam_.step(policy.parameters(), grad_);
       sum.policy_loss += r.policy_loss;
@@ -113,6 +117,18 @@ void PpoUpdate::gatherSmoothnessRuns(const RolloutBuffer& buffer, const int* sta
     for (int j = 0; j <= order; ++j) out.steps[j].col(m) = buffer.inputs.col(t + j);
     ++m;
   }
+}
+
+void PpoUpdate::addSpatialSmoothness(const Policy& policy, const Eigen::MatrixXf& inputs, Rng& rng) {
+  spatial_.order = 1;
+  spatial_.coef = spatial_smoothness_;
+  spatial_.steps[0] = inputs;
+  spatial_.steps[1] = inputs;
+  for (int j = 0; j < inputs.cols(); ++j)
+    for (int i = 0; i < policy.observationSize(); ++i)
+      spatial_.steps[1](i, j) += static_cast<float>(spatial_noise_ * nn::standardNormal(rng));
+  policy.lossAndGradient(nullptr, nullptr, LossCoefficients{}, spatial_grad_, &spatial_);
+  grad_ += spatial_grad_;
 }
 
 void PpoUpdate::save(nn::Checkpoint& checkpoint) const {

@@ -161,6 +161,8 @@ const std::map<std::string, Setter>& setters() {
     m["ppo.max_episode_steps"] = intField(RCBC_FIELD(int, ppo.max_episode_steps), 0, kMaxInt);
     m["ppo.action_smoothness"] = realField(RCBC_FIELD(double, ppo.action_smoothness), 0, kBig);
     m["ppo.action_smoothness_order"] = intField(RCBC_FIELD(int, ppo.action_smoothness_order), 1, 2);
+    m["ppo.spatial_smoothness"] = realField(RCBC_FIELD(double, ppo.spatial_smoothness), 0, kBig);
+    m["ppo.spatial_noise"] = realField(RCBC_FIELD(double, ppo.spatial_noise), 0, kBig, true);
     m["rcbc.alpha"] = realField(RCBC_FIELD(double, rcbc.alpha), 0, 10);
     m["rcbc.r_max"] = realField(RCBC_FIELD(double, rcbc.r_max), -kBig, kBig);
     m["rcbc.r_base"] = realField(RCBC_FIELD(double, rcbc.r_base), -kBig, kBig);
