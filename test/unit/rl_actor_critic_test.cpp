@@ -101,6 +101,10 @@ void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend =
     if (alpha_blend) setAlphaRow(smooth.steps[k], obs);
   }
   smooth.coef = 0.7;
+  if (smoothness_order == 2) {  // per-dimension weights too
+    smooth.weights.resize(ac.actor().outputSize());
+    for (int i = 0; i < smooth.weights.size(); ++i) smooth.weights[i] = 0.3 + 0.5 * i;
+  }
 
   rcbc::rl::LossCoefficients coef;
   coef.entropy_coef = 0.05;

@@ -73,12 +73,14 @@ struct BcBatch {
 // the L2 norm of the first difference): every dimension gets the same pull however small its
 // change, so steering jitter of 0.001 is held down even while the throttle changes by 0.5. The
 // second difference leaves a steady ramp of the steering (a smooth turn-in) alone and penalises
-// only its wiggles, which is what CAPS Sm measures.
+// only its wiggles, which is what CAPS Sm measures. Optional weights per dimension.
 template <typename Scalar>
 struct SmoothnessBatch {
   nn::Matrix<Scalar> steps[3];  // input x P each: s_t, s_t+1 (and s_t+2 for order 2)
   int order = 1;                // 1 or 2
   double coef = 0.0;
+  // Weight of each output dimension's |D_i| (e.g. 1, 0, 0: TORCS's steering only); empty: 1 each.
+  nn::Vector<Scalar> weights;
   int size() const { return static_cast<int>(steps[0].cols()); }
 };
 

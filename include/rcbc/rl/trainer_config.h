@@ -53,6 +53,9 @@ struct PpoConfig {
   // with e ~ N(0, spatial_noise^2) on the observation rows (normalised units; alpha untouched).
   double spatial_smoothness = 0.0;
   double spatial_noise = 0.05;
+  // Both terms: weight of each action dimension (empty: 1 each), e.g. [1, 0, 0] on TORCS smooths
+  // the steering and leaves accel and brake free to brake hard for a hairpin.
+  std::vector<double> smoothness_weights;
 };
 
 struct RcbcConfig {

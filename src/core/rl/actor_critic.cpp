@@ -326,10 +326,21 @@ void ActorCritic<Scalar>::addSmoothnessTerm(const SmoothnessBatch<Scalar>& batch
     else
       d_smooth_ += static_cast<Scalar>(c[k]) * out;
   }
-  report.action_change = static_cast<double>(d_smooth_.cwiseAbs().sum()) / pairs;
-  total += batch.coef * report.action_change;
   const auto step = static_cast<Scalar>(batch.coef / pairs);
+  const bool weighted = batch.weights.size() > 0;
+  if (weighted && batch.weights.size() != d_smooth_.rows())
+    throw std::invalid_argument("SmoothnessBatch: " + std::to_string(batch.weights.size()) +
+                                " weights for an actor with " + std::to_string(d_smooth_.rows()) +
+                                " outputs");
+  if (weighted) {
+    report.action_change =
+        static_cast<double>((batch.weights.asDiagonal() * d_smooth_.cwiseAbs()).sum()) / pairs;
+  } else {
+    report.action_change = static_cast<double>(d_smooth_.cwiseAbs().sum()) / pairs;
+  }
+  total += batch.coef * report.action_change;
   d_smooth_ = d_smooth_.unaryExpr([step](Scalar d) { return d > 0 ? step : (d < 0 ? -step : Scalar(0)); });
+  if (weighted) d_smooth_ = batch.weights.asDiagonal() * d_smooth_;
   for (int k = 0; k <= batch.order; ++k) {
     d_out_ = static_cast<Scalar>(c[k]) * d_smooth_;
     actor_.backward(parameters_.data(), smooth_caches_[k], d_out_, grad.data());

@@ -26,6 +26,13 @@ PpoUpdate::PpoUpdate(int num_parameters, const PpoConfig& config)
       action_smoothness_order_(config.action_smoothness_order),
       spatial_smoothness_(config.spatial_smoothness),
       spatial_noise_(config.spatial_noise) {
+  if (!config.smoothness_weights.empty()) {
+    smoothness_.weights =
+        Eigen::Map<const Eigen::VectorXd>(config.smoothness_weights.data(),
+                                          static_cast<Eigen::Index>(config.smoothness_weights.size()))
+            .cast<float>();
+    spatial_.weights = smoothness_.weights;
+  }
   nn::AdamConfig adam_config;
   adam_config.learning_rate = config.learning_rate;
   adam_ = nn::Adam<float>(num_parameters, adam_config);

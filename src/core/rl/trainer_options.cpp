@@ -163,6 +163,13 @@ const std::map<std::string, Setter>& setters() {
     m["ppo.action_smoothness_order"] = intField(RCBC_FIELD(int, ppo.action_smoothness_order), 1, 2);
     m["ppo.spatial_smoothness"] = realField(RCBC_FIELD(double, ppo.spatial_smoothness), 0, kBig);
     m["ppo.spatial_noise"] = realField(RCBC_FIELD(double, ppo.spatial_noise), 0, kBig, true);
+    m["ppo.smoothness_weights"] = [](TrainerConfig& c, const std::string& v) {
+      auto weights = parseReals("", v);
+      for (double w : weights)
+        if (!(w >= 0 && w <= kBig))
+          throw std::invalid_argument("'" + v + "' holds a weight that is not >= 0");
+      c.ppo.smoothness_weights = std::move(weights);
+    };
     m["rcbc.alpha"] = realField(RCBC_FIELD(double, rcbc.alpha), 0, 10);
     m["rcbc.r_max"] = realField(RCBC_FIELD(double, rcbc.r_max), -kBig, kBig);
     m["rcbc.r_base"] = realField(RCBC_FIELD(double, rcbc.r_base), -kBig, kBig);
