@@ -193,6 +193,20 @@ TEST(ActorCriticTest, AlphaBlendHeadsComeFromTwoPoliciesWithTheirNormalisers) {
   ac.setAlpha(0.25);
   EXPECT_LT((ac.actDeterministic(o) - (0.75 * a0 + 0.25 * a1)).norm(), 1e-9);  // means inside the bounds
 
+  // Composed as rcbc_blend does (head 1 and the normaliser from the speed end, head 0 folded in
+  // from the comfort end), alpha 1 acts as the speed end bit for bit.
+  ActorCritic<double> composed(box(3, -10, 10), box(2, -5, 5), blend, rng);
+  composed.copyNetworkFrom(speed);
+  composed.copyHeadFrom(comfort, 0);
+  composed.setAlpha(1.0);
+  const auto composed_f = composed.cast<float>();  // as deployed
+  const auto speed_f = speed.cast<float>();
+  for (int i = 0; i < 200; ++i) {
+    Eigen::Vector3d x;
+    for (int k = 0; k < 3; ++k) x[k] = -0.5 + 0.5 * rcbc::nn::standardNormal(rng);
+    ASSERT_EQ(composed_f.actDeterministic(x), speed_f.actDeterministic(x)) << "observation " << i;
+  }
+
   // A BC pair at alpha 0 moves head 0 only.
   rcbc::rl::BcBatch<double> bc;
   ac.makeInputs(o, 0.0, bc.inputs);

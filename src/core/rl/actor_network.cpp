@@ -32,7 +32,10 @@ const typename ActorNetwork<Scalar>::Mat& ActorNetwork<Scalar>::forward(const Sc
   cache.weight = input.row(obs).cwiseMax(Scalar(0)).cwiseMin(Scalar(1));
   const Mat& out0 = head_.forward(params, input.topRows(obs), cache.heads[0]);
   const Mat& out1 = head_.forward(params + headOffset(1), input.topRows(obs), cache.heads[1]);
-  cache.out = out0 + (out1 - out0) * cache.weight.asDiagonal();
+  // (1 - w) out0 + w out1, not out0 + w (out1 - out0): at w = 1 that rounds away from out1, and
+  // alpha 1 must drive exactly as the speed end it was composed from (w = 0 as the comfort end).
+  cache.out =
+      out0 * (Scalar(1) - cache.weight.array()).matrix().asDiagonal() + out1 * cache.weight.asDiagonal();
   return cache.out;
 }
 
