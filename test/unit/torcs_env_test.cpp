@@ -268,9 +268,16 @@ TEST(TorcsEnv, ResetRestartsWithMetaOneAndRelaunchesAfterShutdown) {
   EXPECT_EQ(actions[1].meta, 1);
   EXPECT_EQ(env.client().stats().stale_drops, 0u);
   // The race is over: the next reset needs a relaunch. The callback is called; since this
-  // scripted server is gone, the handshake then fails with a clear error.
-  EXPECT_THROW(env.reset(rng, step), ScrClientError);
-  EXPECT_EQ(relaunches, 1);
+  // scripted server is gone, the handshake then fails, is relaunched twice more, and ends in a
+  // clear error that names the handshake and the tries.
+  try {
+    env.reset(rng, step);
+    ADD_FAILURE() << "reset without a server did not throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("did not answer"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(3 tries)"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(relaunches, 3);
 }
 
 TEST(TorcsEnv, ShutdownWithoutRelaunchCallbackIsAClearError) {

@@ -109,16 +109,25 @@ void TorcsEnv::startEpisode() {
     relaunchServer("the server did not confirm a restart (meta 1) within " +
                    std::to_string(config_.restart_timeout_s) + " s");
   }
-  // The first state of the race: a stock server sends it once the handshake is done. A TORCS
-  // that dies in the meantime, or stays silent (a relaunch on a loaded machine), is relaunched:
-  // up to kFirstStateAttempts tries in all.
+  // The handshake and the first state of the race: a stock server sends it once the handshake
+  // is done. A TORCS that dies in the meantime, or stays silent (a relaunch on a loaded machine;
+  // once, a relaunched TORCS answered no init string within the handshake timeout), is
+  // relaunched: up to kFirstStateAttempts tries in all.
   constexpr int kFirstStateAttempts = 3;
   for (int attempt = 1;; ++attempt) {
-    session_->connect();
-    const auto event = session_->receive(state_, config_.step_timeout_s);
-    if (event == torcs::TorcsSession::Event::State) return;
-    const std::string failure = "expected the first state from " + session_->where() +
-                                " after the handshake, got " + torcs::toString(event);
+    std::string failure;
+    try {
+      session_->connect();
+    } catch (const torcs::ScrClientError& e) {
+      if (!session_->canRelaunch()) throw;
+      failure = e.what();
+    }
+    if (failure.empty()) {
+      const auto event = session_->receive(state_, config_.step_timeout_s);
+      if (event == torcs::TorcsSession::Event::State) return;
+      failure = "expected the first state from " + session_->where() + " after the handshake, got " +
+                torcs::toString(event);
+    }
     if (attempt >= kFirstStateAttempts || !session_->canRelaunch()) {
       throw std::runtime_error("TorcsEnv: " + failure +
                                (attempt > 1 ? " (" + std::to_string(attempt) + " tries)" : ""));
