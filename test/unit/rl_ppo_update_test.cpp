@@ -54,6 +54,22 @@ double meanActionChange(const Policy& policy, const RolloutBuffer& b) {
 
 struct NoTerms : rcbc::rl::UpdateTerms {};
 
+// A 16-16 policy (one fixed start) after 10 PPO updates of 4 epochs on random walks, with `ppo`'s
+// smoothness settings.
+Policy trainOnWalks(rcbc::rl::PpoConfig ppo) {
+  rcbc::Rng init(5);
+  rcbc::rl::ActorCriticConfig cfg;
+  cfg.hidden_sizes = {16, 16};
+  Policy policy(box(4), box(2), cfg, init);
+  ppo.epochs = 4;
+  PpoUpdate update(policy.numParameters(), ppo);
+  rcbc::Rng rng(9);
+  NoTerms terms;
+  for (int iteration = 0; iteration < 10; ++iteration)
+    update.run(policy, walkRollout(policy, 512, rng), rng, terms);
+  return policy;
+}
+
 }  // namespace
 
 TEST(PpoUpdateTest, SmoothnessRunsStayInsideEpisodesAndEnvs) {
@@ -85,23 +101,11 @@ TEST(PpoUpdateTest, SmoothnessRunsStayInsideEpisodesAndEnvs) {
 }
 
 TEST(PpoUpdateTest, SmoothnessTermMakesTheActionChangeLessBetweenSteps) {
-  rcbc::Rng init(5);
-  rcbc::rl::ActorCriticConfig cfg;
-  cfg.hidden_sizes = {16, 16};
-  const Policy start(box(4), box(2), cfg, init);
   double change[2];
   for (int smooth = 0; smooth < 2; ++smooth) {
-    Policy policy = start;
     rcbc::rl::PpoConfig ppo;
-    ppo.epochs = 4;
     ppo.action_smoothness = smooth ? 1.0 : 0.0;
-    PpoUpdate update(policy.numParameters(), ppo);
-    rcbc::Rng rng(9);
-    NoTerms terms;
-    for (int iteration = 0; iteration < 10; ++iteration) {
-      const RolloutBuffer b = walkRollout(policy, 512, rng);
-      update.run(policy, b, rng, terms);
-    }
+    const Policy policy = trainOnWalks(ppo);
     rcbc::Rng eval_rng(11);
     change[smooth] = meanActionChange(policy, walkRollout(policy, 512, eval_rng));
   }
@@ -111,22 +115,12 @@ TEST(PpoUpdateTest, SmoothnessTermMakesTheActionChangeLessBetweenSteps) {
 }
 
 TEST(PpoUpdateTest, SpatialTermMakesTheActionLessSensitiveToTheObservation) {
-  rcbc::Rng init(5);
-  rcbc::rl::ActorCriticConfig cfg;
-  cfg.hidden_sizes = {16, 16};
-  const Policy start(box(4), box(2), cfg, init);
   double sensitivity[2];
   for (int spatial = 0; spatial < 2; ++spatial) {
-    Policy policy = start;
     rcbc::rl::PpoConfig ppo;
-    ppo.epochs = 4;
     ppo.spatial_smoothness = spatial ? 1.0 : 0.0;
     ppo.spatial_noise = 0.1;
-    PpoUpdate update(policy.numParameters(), ppo);
-    rcbc::Rng rng(9);
-    NoTerms terms;
-    for (int iteration = 0; iteration < 10; ++iteration)
-      update.run(policy, walkRollout(policy, 512, rng), rng, terms);
+    const Policy policy = trainOnWalks(ppo);
     // Mean |mu(x) - mu(x + e)|_1 over fresh inputs and perturbations.
     rcbc::Rng eval_rng(11);
     const RolloutBuffer b = walkRollout(policy, 512, eval_rng);

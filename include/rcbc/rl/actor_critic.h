@@ -100,7 +100,7 @@ struct LossReport {
   double bc_trimmed = 0.0;  // share of BC pairs the trim left out
   double approx_kl = 0.0;   // mean (r - 1) - log r
   double clip_fraction = 0.0;
-  double action_change = 0.0;  // mean sum_i |out_i(s_t) - out_i(s_{t+1})| of the smoothness pairs
+  double action_change = 0.0;  // mean weighted |D|_1 of the smoothness batch (SmoothnessBatch)
 };
 
 template <typename Scalar>
@@ -166,6 +166,9 @@ class ActorCritic {
   LossReport lossAndGradient(const PpoBatch<Scalar>* ppo, const BcBatch<Scalar>* bc,
                              const LossCoefficients& coefficients, Vec& grad,
                              const SmoothnessBatch<Scalar>* smoothness = nullptr) const;
+  // The smoothness term alone, ADDED to grad (a second batch in the same update, e.g. CAPS's
+  // spatial pairs); returns its loss.
+  double addSmoothnessGradient(const SmoothnessBatch<Scalar>& batch, Vec& grad) const;
 
   // Tensors "<prefix>parameters", normaliser "<prefix>normalizer/..."; metadata: observation
   // and action spec, hidden sizes, activation, alpha-conditioned flag.

@@ -61,7 +61,6 @@ class PpoUpdate {
   double action_smoothness_ = 0.0;
   int action_smoothness_order_ = 1;
   double spatial_smoothness_ = 0.0, spatial_noise_ = 0.05;
-  Eigen::VectorXf spatial_grad_;
   SmoothnessBatch<float> spatial_;
   nn::Adam<float> adam_;
   Eigen::VectorXf grad_;

@@ -46,7 +46,8 @@ struct PpoConfig {
   bool normalize_rewards = false;
   int max_episode_steps = 0;  // > 0: the trainer truncates longer episodes itself
   // > 0: CAPS's temporal smoothness term (SmoothnessBatch) in every minibatch, over its steps
-  // whose next step is of the same episode and env; 0: off (the paper's losses, bit-identical).
+  // whose next `order` steps are of the same episode and env; 0: off (the paper's losses,
+  // bit-identical).
   double action_smoothness = 0.0;
   int action_smoothness_order = 1;  // 1: first differences of the action, 2: second differences
   // > 0: CAPS's spatial term, coef * mean |mu(x) - mu(x + e)|_1 over the minibatch's inputs x

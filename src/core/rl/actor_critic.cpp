@@ -326,25 +326,30 @@ void ActorCritic<Scalar>::addSmoothnessTerm(const SmoothnessBatch<Scalar>& batch
     else
       d_smooth_ += static_cast<Scalar>(c[k]) * out;
   }
-  const auto step = static_cast<Scalar>(batch.coef / pairs);
   const bool weighted = batch.weights.size() > 0;
   if (weighted && batch.weights.size() != d_smooth_.rows())
     throw std::invalid_argument("SmoothnessBatch: " + std::to_string(batch.weights.size()) +
                                 " weights for an actor with " + std::to_string(d_smooth_.rows()) +
                                 " outputs");
-  if (weighted) {
-    report.action_change =
-        static_cast<double>((batch.weights.asDiagonal() * d_smooth_.cwiseAbs()).sum()) / pairs;
-  } else {
-    report.action_change = static_cast<double>(d_smooth_.cwiseAbs().sum()) / pairs;
-  }
+  // d_smooth_ becomes coef / P * w_i * sign(D_i), the loss coef / P * sum w_i |D_i|.
+  if (weighted) d_smooth_ = batch.weights.asDiagonal() * d_smooth_;
+  report.action_change = static_cast<double>(d_smooth_.cwiseAbs().sum()) / pairs;
   total += batch.coef * report.action_change;
+  const auto step = static_cast<Scalar>(batch.coef / pairs);
   d_smooth_ = d_smooth_.unaryExpr([step](Scalar d) { return d > 0 ? step : (d < 0 ? -step : Scalar(0)); });
   if (weighted) d_smooth_ = batch.weights.asDiagonal() * d_smooth_;
   for (int k = 0; k <= batch.order; ++k) {
     d_out_ = static_cast<Scalar>(c[k]) * d_smooth_;
     actor_.backward(parameters_.data(), smooth_caches_[k], d_out_, grad.data());
   }
+}
+
+template <typename Scalar>
+double ActorCritic<Scalar>::addSmoothnessGradient(const SmoothnessBatch<Scalar>& batch, Vec& grad) const {
+  LossReport report;
+  double total = 0.0;
+  if (batch.size() > 0) addSmoothnessTerm(batch, grad, report, total);
+  return total;
 }
 
 template <typename Scalar>

@@ -134,8 +134,7 @@ void PpoUpdate::addSpatialSmoothness(const Policy& policy, const Eigen::MatrixXf
   for (int j = 0; j < inputs.cols(); ++j)
     for (int i = 0; i < policy.observationSize(); ++i)
       spatial_.steps[1](i, j) += static_cast<float>(spatial_noise_ * nn::standardNormal(rng));
-  policy.lossAndGradient(nullptr, nullptr, LossCoefficients{}, spatial_grad_, &spatial_);
-  grad_ += spatial_grad_;
+  policy.addSmoothnessGradient(spatial_, grad_);
 }
 
 void PpoUpdate::save(nn::Checkpoint& checkpoint) const {

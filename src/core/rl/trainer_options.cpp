@@ -80,6 +80,19 @@ Setter realField(Field field, double lo, double hi, bool lo_open = false) {
   };
 }
 
+// A comma-separated list of reals, each in [lo, hi].
+template <typename Field>
+Setter realsField(Field field, double lo, double hi) {
+  return [=](TrainerConfig& c, const std::string& v) {
+    auto values = parseReals("", v);
+    for (double x : values)
+      if (!(x >= lo && x <= hi))
+        throw std::invalid_argument("'" + v + "' holds " + std::to_string(x) + ", outside [" +
+                                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    field(c) = std::move(values);
+  };
+}
+
 template <typename Field>
 Setter intField(Field field, long long lo, long long hi) {
   return [=](TrainerConfig& c, const std::string& v) {
@@ -163,13 +176,8 @@ const std::map<std::string, Setter>& setters() {
     m["ppo.action_smoothness_order"] = intField(RCBC_FIELD(int, ppo.action_smoothness_order), 1, 2);
     m["ppo.spatial_smoothness"] = realField(RCBC_FIELD(double, ppo.spatial_smoothness), 0, kBig);
     m["ppo.spatial_noise"] = realField(RCBC_FIELD(double, ppo.spatial_noise), 0, kBig, true);
-    m["ppo.smoothness_weights"] = [](TrainerConfig& c, const std::string& v) {
-      auto weights = parseReals("", v);
-      for (double w : weights)
-        if (!(w >= 0 && w <= kBig))
-          throw std::invalid_argument("'" + v + "' holds a weight that is not >= 0");
-      c.ppo.smoothness_weights = std::move(weights);
-    };
+    m["ppo.smoothness_weights"] =
+        realsField(RCBC_FIELD(std::vector<double>, ppo.smoothness_weights), 0, kBig);
     m["rcbc.alpha"] = realField(RCBC_FIELD(double, rcbc.alpha), 0, 10);
     m["rcbc.r_max"] = realField(RCBC_FIELD(double, rcbc.r_max), -kBig, kBig);
     m["rcbc.r_base"] = realField(RCBC_FIELD(double, rcbc.r_base), -kBig, kBig);
@@ -189,13 +197,7 @@ const std::map<std::string, Setter>& setters() {
         realField(RCBC_FIELD(double, rcbc.multiplier_learning_rate), 0, 1, true);
     m["rcbc.multiplier_epochs"] = intField(RCBC_FIELD(int, rcbc.multiplier_epochs), 1, 1000);
     m["rcbc.alpha_uniform"] = boolField(RCBC_FIELD(bool, rcbc.alpha_uniform));
-    m["rcbc.alpha_samples"] = [](TrainerConfig& c, const std::string& v) {
-      auto alphas = parseReals("", v);
-      for (double a : alphas) {
-        if (a < 0 || a > 10) throw std::invalid_argument("'" + v + "' holds an alpha outside [0, 10]");
-      }
-      c.rcbc.alpha_samples = std::move(alphas);
-    };
+    m["rcbc.alpha_samples"] = realsField(RCBC_FIELD(std::vector<double>, rcbc.alpha_samples), 0, 10);
     m["rcbc.correction_checkpoint"] = [](TrainerConfig& c, const std::string& v) {
       c.rcbc.correction_checkpoint = v;
     };
