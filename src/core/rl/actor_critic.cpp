@@ -49,11 +49,7 @@ ActorCritic<Scalar>::ActorCritic(const envs::Space& observation_space, const env
   critic_sizes.push_back(1);
   if (config.alpha_blend && !config.alpha_conditioned)
     throw std::invalid_argument("ActorCritic: alpha_blend needs alpha_conditioned (alpha mixes the heads)");
-  if (config.alpha_blend_correction && !config.alpha_blend)
-    throw std::invalid_argument(
-        "ActorCritic: alpha_blend_correction needs alpha_blend (it corrects the mix)");
-  actor_ =
-      ActorNetwork<Scalar>(actor_sizes, config.activation, config.alpha_blend, config.alpha_blend_correction);
+  actor_ = ActorNetwork<Scalar>(actor_sizes, config.activation, config.alpha_blend);
   critic_ = nn::Mlp<Scalar>(critic_sizes, config.activation);
   const int log_std_size = discrete() ? 0 : action_space.size;
   critic_offset_ = actor_.numParameters() + log_std_size;
@@ -372,7 +368,6 @@ void ActorCritic<Scalar>::save(nn::Checkpoint& cp, const std::string& prefix) co
   cp.setMeta(prefix + "normalize_observations", config_.normalize_observations ? "true" : "false");
   cp.setMeta(prefix + "alpha_conditioned", config_.alpha_conditioned ? "true" : "false");
   if (config_.alpha_blend) cp.setMeta(prefix + "alpha_blend", "true");  // absent: one head
-  if (config_.alpha_blend_correction) cp.setMeta(prefix + "alpha_blend_correction", "true");
   cp.setMeta(prefix + "alpha", alpha_);
 }
 
@@ -415,10 +410,6 @@ ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const st
   config.alpha_blend = cp.hasMeta(prefix + "alpha_blend") && cp.meta(prefix + "alpha_blend") == "true";
   if (config.alpha_blend && !config.alpha_conditioned)
     throw std::runtime_error("metadata '" + prefix + "alpha_blend' without alpha_conditioned" + where);
-  config.alpha_blend_correction =
-      cp.hasMeta(prefix + "alpha_blend_correction") && cp.meta(prefix + "alpha_blend_correction") == "true";
-  if (config.alpha_blend_correction && !config.alpha_blend)
-    throw std::runtime_error("metadata '" + prefix + "alpha_blend_correction' without alpha_blend" + where);
   // The actor's weights alone must fit the stored parameter vector (bounded by the file size).
   const nn::Tensor& stored = cp.tensor(prefix + "parameters");
   double weights = 0.0;
@@ -430,7 +421,7 @@ ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const st
     in = h;
   }
   weights += in * act_size;
-  if (config.alpha_blend) weights *= config.alpha_blend_correction ? 3 : 2;  // (a lower bound)
+  if (config.alpha_blend) weights *= 2;
   if (weights > static_cast<double>(stored.data.size()))
     throw std::runtime_error("observation_size, action_size and hidden_sizes need over " +
                              std::to_string(static_cast<long long>(weights)) + " parameters, tensor '" +
@@ -465,8 +456,6 @@ void ActorCritic<Scalar>::copyNetworkFrom(const ActorCritic& source) {
   if (source.config_.activation != config_.activation) refuse("activation");
   if (source.config_.alpha_conditioned && !config_.alpha_conditioned) refuse("input (it takes alpha)");
   if (source.config_.alpha_blend && !config_.alpha_blend) refuse("actor (two heads mixed by alpha)");
-  if (source.config_.alpha_blend_correction && !config_.alpha_blend_correction)
-    refuse("actor (a corrected blend)");
   if (config_.alpha_blend && source.config_.alpha_conditioned && !source.config_.alpha_blend)
     refuse("actor (one head that takes alpha; each head here takes the observation alone)");
   const int hidden = config_.hidden_sizes.empty() ? actor_.outputSize() : config_.hidden_sizes.front();
@@ -489,9 +478,6 @@ void ActorCritic<Scalar>::copyNetworkFrom(const ActorCritic& source) {
     const int from_head = source.actor_.blended() ? h : 0;
     copyMlp(source.actor_.head(), source.actor_.headOffset(from_head), actor_.head(), actor_.headOffset(h));
   }
-  if (source.actor_.corrected())
-    copyMlp(source.actor_.correction(), source.actor_.correctionOffset(), actor_.correction(),
-            actor_.correctionOffset());
   const int log_std_size = critic_offset_ - actor_.numParameters();
   parameters_.segment(actor_.numParameters(), log_std_size) =
       source.parameters_.segment(source.actor_.numParameters(), log_std_size);

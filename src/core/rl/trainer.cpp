@@ -224,15 +224,12 @@ void Trainer::load(const std::string& path) {
   if (loaded.numParameters() != policy_.numParameters() ||
       !loaded.actionSpace().sameAs(policy_.actionSpace()) ||
       loaded.observationSize() != policy_.observationSize() || loaded.inputSize() != policy_.inputSize() ||
-      loaded.config().alpha_blend != policy_.config().alpha_blend ||
-      loaded.config().alpha_blend_correction != policy_.config().alpha_blend_correction) {
+      loaded.config().alpha_blend != policy_.config().alpha_blend) {
     const auto layout = [](const Policy& p) {
       return std::to_string(p.observationSize()) + " observations, " + std::to_string(p.inputSize()) +
              " inputs, " + std::to_string(p.actionSpace().size) + " actions, " +
              std::to_string(p.numParameters()) + " parameters" +
-             (p.config().alpha_blend_correction ? ", corrected alpha blend"
-              : p.config().alpha_blend          ? ", alpha blend"
-                                                : "");
+             (p.config().alpha_blend ? ", alpha blend" : "");
     };
     throw std::runtime_error("checkpoint '" + path + "': policy does not match this trainer (env " +
                              env_.name() + ": " + layout(policy_) + "; the checkpoint has " + layout(loaded) +
