@@ -4,8 +4,11 @@
 // goes right. Budgets calibrated over seeds 1-5 (build with -DRCBC_SEED_OFFSET=k to re-run).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdio>
+#include <string>
 
+#include "rcbc/nn/checkpoint.h"
 #include "rcbc/rl/trainer.h"
 #include "rl_test_envs.h"
 #include "seed_offset.h"
@@ -222,6 +225,50 @@ TEST(RcbcCorridorTest, AlphaBlendTrainsEachEndInItsOwnHead) {
     EXPECT_EQ(right, 4) << "seed " << seed;
     EXPECT_TRUE(t.policy().config().alpha_blend);
   }
+}
+
+TEST(RcbcCorridorTest, CorrectedBlendTrainsTheMiddleAndLeavesTheEnds) {
+  // The plain blend of the test above, then a corrected blend started from it and trained at
+  // alpha 0.5 only: the two heads and the normaliser stay bit-exact (so alpha 0 and 1 act as
+  // before), the correction and the critic train.
+  CorridorEnv env;
+  const auto demos = rcbc::test::corridorLeftDemonstrations();
+  TrainerConfig cfg = conditionedConfig(MultiplierKind::Global, 1);
+  cfg.policy.alpha_blend = true;
+  cfg.rcbc.alpha = 0.0;
+  cfg.rcbc.alpha_samples = {0.0, 1.0};
+  Trainer ends(env, cfg, &demos);
+  for (int i = 0; i < kBlendIterations; ++i) ends.iterate();
+  const std::string path = "/tmp/rcbc_corridor_corrected_start_" + std::to_string(::getpid()) + ".ckpt";
+  ends.save(path);
+
+  cfg.policy.alpha_blend_correction.assign(ends.policy().actor().outputSize(), 1.0);
+  cfg.rcbc.alpha_samples = {0.5};
+  cfg.start_checkpoint = path;
+  Trainer middle(env, cfg, &demos);
+  std::remove(path.c_str());
+  const Eigen::VectorXf start = middle.policy().parameters();
+  const Eigen::VectorXd start_mean = middle.policy().normalizer().mean();
+  const int frozen = middle.policy().frozenParameters();
+  ASSERT_EQ(frozen, ends.policy().actor().numParameters());
+  for (int i = 0; i < 4; ++i) middle.iterate();
+  const Eigen::VectorXf& now = middle.policy().parameters();
+  EXPECT_EQ(now.head(frozen), start.head(frozen));
+  EXPECT_EQ(middle.policy().normalizer().mean(), start_mean);
+  const int c = middle.policy().actor().correctionOffset(),
+            n = middle.policy().actor().correction().numParameters();
+  EXPECT_GT((now.segment(c, n) - start.segment(c, n)).norm(), 0.0f);
+  const int critic = middle.policy().criticOffset();
+  EXPECT_GT((now.tail(now.size() - critic) - start.tail(now.size() - critic)).norm(), 0.0f);
+  for (double a : {0.0, 1.0}) {
+    ends.setAlpha(a);
+    middle.setAlpha(a);
+    EXPECT_EQ(greedyEnd(middle, env), greedyEnd(ends, env)) << "alpha " << a;
+  }
+  // Its checkpoint lists the ends beside the trained middle (policy_node accepts that range).
+  middle.save(path);
+  EXPECT_EQ(rcbc::nn::Checkpoint::load(path).meta("alpha_samples"), "0.000000,0.500000,1.000000");
+  std::remove(path.c_str());
 }
 
 TEST(RcbcCorridorTest, LambdaPerAlphaIsTheMeanOfEachAlphasTable) {

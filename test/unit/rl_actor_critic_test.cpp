@@ -44,7 +44,7 @@ void setAlphaRow(Eigen::MatrixXd& inputs, int row) {
 }
 
 void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend = false,
-                       int smoothness_order = 1) {
+                       int smoothness_order = 1, bool corrected = false) {
   rcbc::Rng rng(17);
   const int obs = 3, n = 6, m = 5;
   const auto act_space = discrete ? rcbc::envs::Space::discrete(4) : box(2, -1, 1);
@@ -53,6 +53,8 @@ void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend =
   cfg.initial_log_std = -0.3;
   cfg.alpha_conditioned = alpha_conditioned;
   cfg.alpha_blend = alpha_blend;
+  if (corrected) cfg.alpha_blend_correction.assign(discrete ? 4 : 2, 1.0);
+  if (corrected && !discrete) cfg.alpha_blend_correction[1] = 0.5;
   ActorCritic<double> ac(box(obs, -10, 10), act_space, cfg, rng);
   // Larger output weights than the 0.01 init so the policy is far from uniform.
   for (int i = 0; i < ac.numParameters(); ++i) ac.parameters()[i] += 0.3 * rcbc::nn::standardNormal(rng);
@@ -151,6 +153,67 @@ TEST(ActorCriticTest, AlphaBlendCategoricalLossGradient) { checkLossGradient(tru
 TEST(ActorCriticTest, SecondDifferenceSmoothnessLossGradient) { checkLossGradient(false, false, false, 2); }
 TEST(ActorCriticTest, AlphaBlendSecondDifferenceSmoothnessLossGradient) {
   checkLossGradient(false, true, true, 2);
+}
+TEST(ActorCriticTest, CorrectedAlphaBlendLossGradient) { checkLossGradient(false, true, true, 2, true); }
+
+// A corrected blend started from a plain one acts as it at every alpha (the correction's output
+// layer starts at zero); with any correction it still acts as it at alpha 0 and 1, and the
+// two heads and the normaliser are what a trainer must leave alone.
+TEST(ActorCriticTest, CorrectedAlphaBlendKeepsItsEndsExact) {
+  rcbc::Rng rng(5);
+  ActorCriticConfig cfg;
+  cfg.hidden_sizes = {8, 7};
+  cfg.alpha_conditioned = true;
+  cfg.alpha_blend = true;
+  ActorCritic<double> plain(box(3, -10, 10), box(2, -5, 5), cfg, rng);
+  for (int i = 0; i < plain.numParameters(); ++i)
+    plain.parameters()[i] += 0.5 * rcbc::nn::standardNormal(rng);
+  cfg.alpha_blend_correction = {1.0, 0.0};  // the first output corrected, the second the plain mix
+  ActorCritic<double> corrected(box(3, -10, 10), box(2, -5, 5), cfg, rng);
+  corrected.copyNetworkFrom(plain);
+  EXPECT_EQ(corrected.frozenParameters(), plain.actor().numParameters());
+  EXPECT_TRUE(corrected.frozenNormalizer());
+  EXPECT_EQ(plain.frozenParameters(), 0);
+  EXPECT_FALSE(plain.frozenNormalizer());
+  EXPECT_EQ(corrected.parameters().head(corrected.frozenParameters()),
+            plain.parameters().head(plain.actor().numParameters()));
+  Eigen::VectorXd x(3);
+  x << 0.3, -1.2, 2.0;
+  for (double a : {0.0, 0.3, 0.5, 1.0}) {
+    plain.setAlpha(a);
+    corrected.setAlpha(a);
+    EXPECT_EQ(corrected.actDeterministic(x), plain.actDeterministic(x)) << "new correction, alpha " << a;
+  }
+  const int c = corrected.actor().correctionOffset(), n = corrected.actor().correction().numParameters();
+  for (int i = c; i < c + n; ++i) corrected.parameters()[i] = 0.5 * rcbc::nn::standardNormal(rng);
+  for (double a : {0.0, 1.0}) {
+    plain.setAlpha(a);
+    corrected.setAlpha(a);
+    EXPECT_EQ(corrected.actDeterministic(x), plain.actDeterministic(x)) << "alpha " << a;
+  }
+  plain.setAlpha(0.5);
+  corrected.setAlpha(0.5);
+  EXPECT_GT(std::abs(corrected.actDeterministic(x)[0] - plain.actDeterministic(x)[0]), 1e-3);
+  EXPECT_EQ(corrected.actDeterministic(x)[1], plain.actDeterministic(x)[1]);  // scale 0: the mix
+
+  // Saved and loaded, it is still the corrected blend.
+  rcbc::nn::Checkpoint cp;
+  corrected.save(cp);
+  const ActorCritic<double> loaded = ActorCritic<double>::load(cp);
+  EXPECT_EQ(loaded.config().alpha_blend_correction, cfg.alpha_blend_correction);
+  EXPECT_EQ(loaded.actDeterministic(x), corrected.actDeterministic(x));
+  // A plain blend cannot take a corrected one's network (it would drop the correction).
+  EXPECT_THROW(plain.copyNetworkFrom(corrected), std::invalid_argument);
+  ActorCriticConfig no_blend;
+  no_blend.alpha_conditioned = true;
+  no_blend.alpha_blend_correction = {1.0, 1.0};
+  EXPECT_THROW(ActorCritic<double>(box(3, -10, 10), box(2, -5, 5), no_blend, rng), std::invalid_argument);
+  for (const std::vector<double>& bad : {std::vector<double>{1.0}, std::vector<double>{0.0, 0.0},
+                                         std::vector<double>{1.0, -1.0}, std::vector<double>{1.0, NAN}}) {
+    ActorCriticConfig wrong = cfg;
+    wrong.alpha_blend_correction = bad;
+    EXPECT_THROW(ActorCritic<double>(box(3, -10, 10), box(2, -5, 5), wrong, rng), std::invalid_argument);
+  }
 }
 
 // Two single-head policies with their own normalisers, composed into the heads of an

@@ -34,6 +34,11 @@ struct ActorCriticConfig {
   // With alpha_conditioned: the actor is two heads over the observation mixed by alpha
   // (ActorNetwork); the critic still takes alpha as an input.
   bool alpha_blend = false;
+  // With alpha_blend, non-empty: a correction of the mix with this scale per action output
+  // (ActorNetwork), trained at the middle alphas. Such a network trains its correction, log-std
+  // and critic only: the two heads and the observation normaliser stay as composed, so alpha 0
+  // and 1 drive exactly as the ends.
+  std::vector<double> alpha_blend_correction;
 };
 
 // One PPO minibatch, gathered into contiguous columns (the trainer reuses the buffers).
@@ -130,6 +135,10 @@ class ActorCritic {
   const ActorNetwork<Scalar>& actor() const { return actor_; }
   const nn::Mlp<Scalar>& critic() const { return critic_; }
   int logStdOffset() const { return actor_.numParameters(); }
+  // Parameters [0, frozenParameters()) take no training step, and the normaliser no update
+  // (the corrected blend's two heads); 0 for every other network.
+  int frozenParameters() const { return actor_.corrected() ? actor_.correctionOffset() : 0; }
+  bool frozenNormalizer() const { return actor_.corrected(); }
   int criticOffset() const { return critic_offset_; }
   Eigen::Map<const Vec> logStd() const;  // empty for Discrete
 
@@ -184,7 +193,8 @@ class ActorCritic {
   // network). Same spaces, hidden sizes and activation, else std::invalid_argument naming what
   // differs. A source without the alpha input may start an alpha-conditioned network: the alpha
   // column gets zero weights, so the copy acts exactly as the source at every alpha.
-  // An alpha-blended network takes a single-head source's actor into both heads.
+  // An alpha-blended network takes a single-head source's actor into both heads; a corrected
+  // blend takes a plain blend's two heads and keeps its own (new: zero) correction.
   void copyNetworkFrom(const ActorCritic& source);
   // Alpha-blended networks: head `head` (0: alpha = 0, 1: alpha = 1) takes `source`'s actor (a
   // single head without the alpha input). The source's observation normaliser is folded into
@@ -236,7 +246,8 @@ ActorCritic<Other> ActorCritic<Scalar>::cast() const {
   out.observation_space_ = observation_space_;
   out.action_space_ = action_space_;
   out.config_ = config_;
-  out.actor_ = ActorNetwork<Other>(actor_.sizes(), actor_.head().hiddenActivation(), actor_.blended());
+  out.actor_ = ActorNetwork<Other>(actor_.sizes(), actor_.head().hiddenActivation(), actor_.blended(),
+                                   actor_.correctionScale());
   out.critic_ = nn::Mlp<Other>(critic_.sizes(), critic_.hiddenActivation(), critic_.outputActivation());
   out.critic_offset_ = critic_offset_;
   out.parameters_ = parameters_.template cast<Other>();

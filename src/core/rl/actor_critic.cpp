@@ -49,7 +49,17 @@ ActorCritic<Scalar>::ActorCritic(const envs::Space& observation_space, const env
   critic_sizes.push_back(1);
   if (config.alpha_blend && !config.alpha_conditioned)
     throw std::invalid_argument("ActorCritic: alpha_blend needs alpha_conditioned (alpha mixes the heads)");
-  actor_ = ActorNetwork<Scalar>(actor_sizes, config.activation, config.alpha_blend);
+  if (!config.alpha_blend_correction.empty() && !config.alpha_blend)
+    throw std::invalid_argument(
+        "ActorCritic: alpha_blend_correction needs alpha_blend (it corrects the mix)");
+  if (!config.alpha_blend_correction.empty() &&
+      static_cast<int>(config.alpha_blend_correction.size()) != action_space.size)
+    throw std::invalid_argument("ActorCritic: alpha_blend_correction has " +
+                                std::to_string(config.alpha_blend_correction.size()) +
+                                " scales; give one per action output (" + std::to_string(action_space.size) +
+                                "), e.g. 1 to correct it and 0 to keep the mix");
+  actor_ =
+      ActorNetwork<Scalar>(actor_sizes, config.activation, config.alpha_blend, config.alpha_blend_correction);
   critic_ = nn::Mlp<Scalar>(critic_sizes, config.activation);
   const int log_std_size = discrete() ? 0 : action_space.size;
   critic_offset_ = actor_.numParameters() + log_std_size;
@@ -368,6 +378,11 @@ void ActorCritic<Scalar>::save(nn::Checkpoint& cp, const std::string& prefix) co
   cp.setMeta(prefix + "normalize_observations", config_.normalize_observations ? "true" : "false");
   cp.setMeta(prefix + "alpha_conditioned", config_.alpha_conditioned ? "true" : "false");
   if (config_.alpha_blend) cp.setMeta(prefix + "alpha_blend", "true");  // absent: one head
+  if (actor_.corrected()) {
+    const std::vector<double>& m = config_.alpha_blend_correction;
+    cp.addTensor(prefix + "alpha_blend_correction",
+                 Eigen::Map<const Eigen::VectorXd>(m.data(), static_cast<Eigen::Index>(m.size())));
+  }
   cp.setMeta(prefix + "alpha", alpha_);
 }
 
@@ -410,6 +425,12 @@ ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const st
   config.alpha_blend = cp.hasMeta(prefix + "alpha_blend") && cp.meta(prefix + "alpha_blend") == "true";
   if (config.alpha_blend && !config.alpha_conditioned)
     throw std::runtime_error("metadata '" + prefix + "alpha_blend' without alpha_conditioned" + where);
+  if (cp.hasTensor(prefix + "alpha_blend_correction")) {
+    const Eigen::VectorXd m = cp.tensor(prefix + "alpha_blend_correction", act_size, 1).matrix();
+    config.alpha_blend_correction.assign(m.data(), m.data() + m.size());
+    if (!config.alpha_blend)
+      throw std::runtime_error("tensor '" + prefix + "alpha_blend_correction' without alpha_blend" + where);
+  }
   // The actor's weights alone must fit the stored parameter vector (bounded by the file size).
   const nn::Tensor& stored = cp.tensor(prefix + "parameters");
   double weights = 0.0;
@@ -421,7 +442,7 @@ ActorCritic<Scalar> ActorCritic<Scalar>::load(const nn::Checkpoint& cp, const st
     in = h;
   }
   weights += in * act_size;
-  if (config.alpha_blend) weights *= 2;
+  if (config.alpha_blend) weights *= config.alpha_blend_correction.empty() ? 2 : 3;  // (a lower bound)
   if (weights > static_cast<double>(stored.data.size()))
     throw std::runtime_error("observation_size, action_size and hidden_sizes need over " +
                              std::to_string(static_cast<long long>(weights)) + " parameters, tensor '" +
@@ -456,6 +477,8 @@ void ActorCritic<Scalar>::copyNetworkFrom(const ActorCritic& source) {
   if (source.config_.activation != config_.activation) refuse("activation");
   if (source.config_.alpha_conditioned && !config_.alpha_conditioned) refuse("input (it takes alpha)");
   if (source.config_.alpha_blend && !config_.alpha_blend) refuse("actor (two heads mixed by alpha)");
+  if (source.actor_.corrected() && source.actor_.correctionScale() != actor_.correctionScale())
+    refuse("actor (a corrected blend with other output scales)");
   if (config_.alpha_blend && source.config_.alpha_conditioned && !source.config_.alpha_blend)
     refuse("actor (one head that takes alpha; each head here takes the observation alone)");
   const int hidden = config_.hidden_sizes.empty() ? actor_.outputSize() : config_.hidden_sizes.front();
@@ -478,6 +501,9 @@ void ActorCritic<Scalar>::copyNetworkFrom(const ActorCritic& source) {
     const int from_head = source.actor_.blended() ? h : 0;
     copyMlp(source.actor_.head(), source.actor_.headOffset(from_head), actor_.head(), actor_.headOffset(h));
   }
+  if (source.actor_.corrected())
+    copyMlp(source.actor_.correction(), source.actor_.correctionOffset(), actor_.correction(),
+            actor_.correctionOffset());
   const int log_std_size = critic_offset_ - actor_.numParameters();
   parameters_.segment(actor_.numParameters(), log_std_size) =
       source.parameters_.segment(source.actor_.numParameters(), log_std_size);

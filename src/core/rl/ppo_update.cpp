@@ -87,6 +87,7 @@ UpdateSummary PpoUpdate::run(Policy& policy, const RolloutBuffer& buffer, Rng& r
       if (spatial_smoothness_ > 0.0) addSpatialSmoothness(policy, b.inputs, rng);
       if (const SmoothnessBatch<float>* demo = terms.smoothnessBatch(rng))
         policy.addSmoothnessGradient(*demo, grad_);
+      if (const int frozen = policy.frozenParameters()) grad_.head(frozen).setZero();  // Adam: no step
       nn::clipGradientNorm<float>(grad_, max_grad_norm_);
       adam_.step(policy.parameters(), grad_);
       sum.policy_loss += r.policy_loss;

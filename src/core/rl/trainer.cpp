@@ -1,5 +1,6 @@
 #include "rcbc/rl/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -203,8 +204,16 @@ void Trainer::save(const std::string& path, const std::map<std::string, std::str
   cp.setMeta("alpha_conditioned", policy_.config().alpha_conditioned ? "true" : "false");
   cp.setMeta("multiplier_kind", toString(config_.rcbc.multiplier));
   if (!config_.rcbc.alpha_samples.empty()) {
+    // A corrected blend trains its middle only; its ends, alpha 0 and 1, are the composed policies
+    // and drive too (policy_node accepts the listed range).
+    std::vector<double> alphas = config_.rcbc.alpha_samples;
+    if (policy_.actor().corrected()) {
+      alphas.insert(alphas.end(), {0.0, 1.0});
+      std::sort(alphas.begin(), alphas.end());
+      alphas.erase(std::unique(alphas.begin(), alphas.end()), alphas.end());
+    }
     std::string list;
-    for (double a : config_.rcbc.alpha_samples) list += (list.empty() ? "" : ",") + std::to_string(a);
+    for (double a : alphas) list += (list.empty() ? "" : ",") + std::to_string(a);
     cp.setMeta("alpha_samples", list);
     cp.setMeta("alpha_sampling", config_.rcbc.alpha_uniform ? "uniform" : "list");
   }
@@ -224,12 +233,15 @@ void Trainer::load(const std::string& path) {
   if (loaded.numParameters() != policy_.numParameters() ||
       !loaded.actionSpace().sameAs(policy_.actionSpace()) ||
       loaded.observationSize() != policy_.observationSize() || loaded.inputSize() != policy_.inputSize() ||
-      loaded.config().alpha_blend != policy_.config().alpha_blend) {
+      loaded.config().alpha_blend != policy_.config().alpha_blend ||
+      loaded.actor().correctionScale() != policy_.actor().correctionScale()) {
     const auto layout = [](const Policy& p) {
       return std::to_string(p.observationSize()) + " observations, " + std::to_string(p.inputSize()) +
              " inputs, " + std::to_string(p.actionSpace().size) + " actions, " +
              std::to_string(p.numParameters()) + " parameters" +
-             (p.config().alpha_blend ? ", alpha blend" : "");
+             (p.actor().corrected()    ? ", corrected alpha blend"
+              : p.config().alpha_blend ? ", alpha blend"
+                                       : "");
     };
     throw std::runtime_error("checkpoint '" + path + "': policy does not match this trainer (env " +
                              env_.name() + ": " + layout(policy_) + "; the checkpoint has " + layout(loaded) +

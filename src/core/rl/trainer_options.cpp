@@ -159,6 +159,8 @@ const std::map<std::string, Setter>& setters() {
     m["policy.observation_clip"] = realField(RCBC_FIELD(double, policy.observation_clip), 0, kBig, true);
     m["policy.alpha_conditioned"] = boolField(RCBC_FIELD(bool, policy.alpha_conditioned));
     m["policy.alpha_blend"] = boolField(RCBC_FIELD(bool, policy.alpha_blend));
+    m["policy.alpha_blend_correction"] =
+        realsField(RCBC_FIELD(std::vector<double>, policy.alpha_blend_correction), 0, kBig);
     m["ppo.learning_rate"] = realField(RCBC_FIELD(double, ppo.learning_rate), 0, 1, true);
     m["ppo.steps_per_iteration"] = intField(RCBC_FIELD(int, ppo.steps_per_iteration), 1, kMaxInt);
     m["ppo.minibatch_size"] = intField(RCBC_FIELD(int, ppo.minibatch_size), 1, kMaxInt);
