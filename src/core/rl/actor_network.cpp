@@ -17,10 +17,13 @@ ActorNetwork<Scalar>::ActorNetwork(std::vector<int> sizes, nn::Activation hidden
     const bool finite = std::all_of(correction.begin(), correction.end(),
                                     [](double m) { return std::isfinite(m) && m >= 0.0; });
     if (sizes.empty() || static_cast<int>(correction.size()) != sizes.back() || !finite ||
-        std::all_of(correction.begin(), correction.end(), [](double m) { return m == 0.0; }))
-      throw std::invalid_argument("ActorNetwork: the correction needs one scale >= 0 per output (" +
-                                  std::to_string(sizes.empty() ? 0 : sizes.back()) + "), not all 0; got " +
-                                  std::to_string(correction.size()));
+        std::all_of(correction.begin(), correction.end(), [](double m) { return m == 0.0; })) {
+      std::string got;
+      for (double m : correction) got += (got.empty() ? "" : ", ") + std::to_string(m);
+      throw std::invalid_argument("ActorNetwork: the correction needs one finite scale >= 0 per output (" +
+                                  std::to_string(sizes.empty() ? 0 : sizes.back()) + "), not all 0; got [" +
+                                  got + "]");
+    }
     scale_ =
         Eigen::Map<const Eigen::VectorXd>(correction.data(), static_cast<Eigen::Index>(correction.size()))
             .cast<Scalar>();
