@@ -3,8 +3,7 @@
 # Compose the two ends, then
 #   rosrun rcbc rcbc_blend RUNS/rcbc_comfort_best.ckpt RUNS/rcbc_speed_best.ckpt -o RUNS/rcbc_blend.ckpt
 #   roslaunch rcbc train.launch params:=$(rospack find rcbc)/config/torcs_middle.yaml \
-#       init_checkpoint:=RUNS/rcbc_blend.ckpt init_mode:=start alpha_samples:="[0.2, 0.4, 0.6, 0.8]" \
-#       run_name:=rcbc_conditioned
+#       init_checkpoint:=RUNS/rcbc_blend.ckpt init_mode:=start run_name:=rcbc_conditioned
 # Why: the plain mix of the two ends' actions left both ends' paths in the middle; the speed head
 # steered roughly off its own path, and on one seed of three a lap at alpha 0.8 was slower than at
 # 0.6. The correction (policy.alpha_blend_correction) is on the steering only: with the pedals
@@ -15,7 +14,8 @@
 iterations: 300
 alpha_max: 1.0
 trainer:
-  policy: {alpha_blend: true, alpha_blend_correction: [1.0, 0.0, 0.0]}
+  policy: {alpha_conditioned: true, alpha_blend: true, alpha_blend_correction: [1.0, 0.0, 0.0]}
   ppo: {action_smoothness: 10.0, action_smoothness_order: 2, smoothness_weights: [1.0, 0.0, 0.0]}
   rcbc: {alpha: 1.0, r_base: 128500, r_max: 138000, estimate: deterministic_return, estimate_every: 5,
-         lagrange: {initial: 20.0, learning_rate: 5}, demo_smoothness: 30.0}
+         lagrange: {initial: 20.0, learning_rate: 5}, demo_smoothness: 30.0,
+         alpha_samples: [0.2, 0.4, 0.6, 0.8]}

@@ -48,7 +48,7 @@ class ActorNetwork {
                const std::vector<double>& correction = {});
 
   bool blended() const { return blended_; }
-  bool corrected() const { return corrected_; }
+  bool corrected() const { return !correction_scale_.empty(); }
   const std::vector<double>& correctionScale() const { return correction_scale_; }  // empty: none
   int numHeads() const { return blended_ ? 2 : 1; }      // the correction is not a head
   const nn::Mlp<Scalar>& head() const { return head_; }  // the layout of each head
@@ -57,7 +57,7 @@ class ActorNetwork {
   int correctionOffset() const { return numHeads() * head_.numParameters(); }
   int inputSize() const { return head_.inputSize() + (blended_ ? 1 : 0); }
   int outputSize() const { return head_.outputSize(); }
-  int numParameters() const { return correctionOffset() + (corrected_ ? correction_.numParameters() : 0); }
+  int numParameters() const { return correctionOffset() + (corrected() ? correction_.numParameters() : 0); }
   std::vector<int> sizes() const {       // as given to the constructor
     std::vector<int> s = head_.sizes();  // (the correction's are these too)
     s.front() = inputSize();
@@ -75,9 +75,9 @@ class ActorNetwork {
 
  private:
   nn::Mlp<Scalar> head_, correction_;
-  bool blended_ = false, corrected_ = false;
-  std::vector<double> correction_scale_;
-  nn::Vector<Scalar> scale_;  // correction_scale_ as a column
+  bool blended_ = false;
+  std::vector<double> correction_scale_;  // empty: no correction
+  nn::Vector<Scalar> scale_;              // correction_scale_ as a column, for forward()/backward()
 };
 
 extern template class ActorNetwork<float>;

@@ -52,14 +52,16 @@ ActorCritic<Scalar>::ActorCritic(const envs::Space& observation_space, const env
   if (!config.alpha_blend_correction.empty() && !config.alpha_blend)
     throw std::invalid_argument(
         "ActorCritic: alpha_blend_correction needs alpha_blend (it corrects the mix)");
-  if (!config.alpha_blend_correction.empty() &&
-      static_cast<int>(config.alpha_blend_correction.size()) != action_space.size)
-    throw std::invalid_argument("ActorCritic: alpha_blend_correction has " +
-                                std::to_string(config.alpha_blend_correction.size()) +
-                                " scales; give one per action output (" + std::to_string(action_space.size) +
-                                "), e.g. 1 to correct it and 0 to keep the mix");
-  actor_ =
-      ActorNetwork<Scalar>(actor_sizes, config.activation, config.alpha_blend, config.alpha_blend_correction);
+  try {  // ActorNetwork checks the scales; the message names the option
+    actor_ = ActorNetwork<Scalar>(actor_sizes, config.activation, config.alpha_blend,
+                                  config.alpha_blend_correction);
+  } catch (const std::invalid_argument& e) {
+    if (config.alpha_blend_correction.empty()) throw;
+    throw std::invalid_argument(
+        std::string("ActorCritic: alpha_blend_correction (1 to correct an output, 0 to "
+                    "keep its mix): ") +
+        e.what());
+  }
   critic_ = nn::Mlp<Scalar>(critic_sizes, config.activation);
   const int log_std_size = discrete() ? 0 : action_space.size;
   critic_offset_ = actor_.numParameters() + log_std_size;

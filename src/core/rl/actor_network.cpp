@@ -10,10 +10,10 @@ namespace rcbc::rl {
 template <typename Scalar>
 ActorNetwork<Scalar>::ActorNetwork(std::vector<int> sizes, nn::Activation hidden, bool blended,
                                    const std::vector<double>& correction)
-    : blended_(blended), corrected_(!correction.empty()), correction_scale_(correction) {
-  if (corrected_ && !blended)
+    : blended_(blended), correction_scale_(correction) {
+  if (corrected() && !blended)
     throw std::invalid_argument("ActorNetwork: a correction needs the alpha blend (it corrects the mix)");
-  if (corrected_) {
+  if (corrected()) {
     const bool finite = std::all_of(correction.begin(), correction.end(),
                                     [](double m) { return std::isfinite(m) && m >= 0.0; });
     if (sizes.empty() || static_cast<int>(correction.size()) != sizes.back() || !finite ||
@@ -31,7 +31,7 @@ ActorNetwork<Scalar>::ActorNetwork(std::vector<int> sizes, nn::Activation hidden
   if (blended) {
     if (sizes.empty() || sizes.front() < 2)
       throw std::invalid_argument("ActorNetwork: an alpha blend needs an input of the observation and alpha");
-    if (corrected_) correction_ = nn::Mlp<Scalar>(sizes, hidden);
+    if (corrected()) correction_ = nn::Mlp<Scalar>(sizes, hidden);
     --sizes.front();  // the heads do not see alpha
   }
   head_ = nn::Mlp<Scalar>(std::move(sizes), hidden);
@@ -42,7 +42,7 @@ void ActorNetwork<Scalar>::initialize(Scalar* params, Rng& rng, double hidden_ga
                                       double output_gain) const {
   for (int h = 0; h < numHeads(); ++h)
     head_.initialize(params + headOffset(h), rng, hidden_gain, output_gain);
-  if (corrected_) correction_.initialize(params + correctionOffset(), rng, hidden_gain, 0.0);
+  if (corrected()) correction_.initialize(params + correctionOffset(), rng, hidden_gain, 0.0);
 }
 
 template <typename Scalar>
@@ -58,7 +58,7 @@ const typename ActorNetwork<Scalar>::Mat& ActorNetwork<Scalar>::forward(const Sc
   // alpha 1 must drive exactly as the speed end it was composed from (w = 0 as the comfort end).
   cache.out =
       out0 * (Scalar(1) - cache.weight.array()).matrix().asDiagonal() + out1 * cache.weight.asDiagonal();
-  if (corrected_) {
+  if (corrected()) {
     cache.correction = (Scalar(4) * cache.weight.array() * (Scalar(1) - cache.weight.array())).matrix();
     cache.out += scale_.asDiagonal() *
                  correction_.forward(params + correctionOffset(), input, cache.heads[2]) *
@@ -74,7 +74,7 @@ void ActorNetwork<Scalar>::backward(const Scalar* params, ActorCache<Scalar>& ca
     head_.backward(params, cache.heads[0], d_output, grad);
     return;
   }
-  if (corrected_) {
+  if (corrected()) {
     cache.d_head = scale_.asDiagonal() * d_output * cache.correction.asDiagonal();
     correction_.backward(params + correctionOffset(), cache.heads[2], cache.d_head,
                          grad + correctionOffset());

@@ -94,6 +94,7 @@ void SliceCollector::startEpisode(const Policy* old, const CollectionHooks& hook
 
 void SliceCollector::collect(Policy& policy, double alpha, const CollectionHooks& hooks, const Policy* old,
                              bool record_observations, RolloutSlice& slice) {
+  // A frozen normaliser (a corrected blend) neither updates nor records: mergeSlice() then adds nothing.
   const bool normalize = policy.config().normalize_observations && !policy.frozenNormalizer();
   raw_action_.resize(policy.actionSize());
   for (int t = 0; t < slice.size(); ++t) {
@@ -371,8 +372,7 @@ void RolloutCollector::mergeSlice(RolloutSlice& slice, int slot, Policy& policy)
   for (std::size_t k = 0; k < rollout_.metric_sums.size() && k < slice.metric_sums.size(); ++k)
     rollout_.metric_sums[k] += slice.metric_sums[k];
   rollout_.divergences += slice.divergences;
-  if (!policy.frozenNormalizer())
-    for (int j = 0; j < slice.observed; ++j) policy.normalizer().update(slice.observations.col(j));
+  for (int j = 0; j < slice.observed; ++j) policy.normalizer().update(slice.observations.col(j));
   for (auto& [key, state] : slice.observation_states) observation_states_.emplace(std::move(key), state);
 }
 
