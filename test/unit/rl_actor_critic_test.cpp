@@ -103,9 +103,11 @@ void checkLossGradient(bool discrete, bool alpha_conditioned, bool alpha_blend =
     if (alpha_blend) setAlphaRow(smooth.steps[k], obs);
   }
   smooth.coef = 0.7;
-  if (smoothness_order == 2) {  // per-dimension weights too
+  if (smoothness_order == 2) {  // per-dimension and per-run weights too (one run weighted 0)
     smooth.weights.resize(ac.actor().outputSize());
     for (int i = 0; i < smooth.weights.size(); ++i) smooth.weights[i] = 0.3 + 0.5 * i;
+    smooth.run_weights.resize(m);
+    smooth.run_weights << 1.0, 0.4, 0.0, 1.3, 0.7;
   }
 
   rcbc::rl::LossCoefficients coef;
@@ -155,6 +157,40 @@ TEST(ActorCriticTest, AlphaBlendSecondDifferenceSmoothnessLossGradient) {
   checkLossGradient(false, true, true, 2);
 }
 TEST(ActorCriticTest, CorrectedAlphaBlendLossGradient) { checkLossGradient(false, true, true, 2, true); }
+
+// Run weights scale each run's term: all 2 doubles the loss and its gradient, a run weighted 0
+// adds nothing, and a list of the wrong length is refused.
+TEST(ActorCriticTest, SmoothnessRunWeightsScaleEachRun) {
+  rcbc::Rng rng(11);
+  ActorCriticConfig cfg;
+  cfg.hidden_sizes = {6};
+  const ActorCritic<double> ac(box(3, -10, 10), box(2, -5, 5), cfg, rng);
+  rcbc::rl::SmoothnessBatch<double> smooth;
+  smooth.order = 2;
+  smooth.coef = 0.5;
+  for (auto& step : smooth.steps) {
+    step.resize(ac.inputSize(), 3);
+    randomize(step, rng);
+  }
+  rcbc::rl::LossCoefficients coef;
+  Eigen::VectorXd g_plain, g_double, g_first, g_first_alone;
+  const double plain = ac.lossAndGradient(nullptr, nullptr, coef, g_plain, &smooth).total;
+  smooth.run_weights = Eigen::VectorXd::Constant(3, 2.0);
+  const double doubled = ac.lossAndGradient(nullptr, nullptr, coef, g_double, &smooth).total;
+  EXPECT_GT(plain, 0.0);
+  EXPECT_NEAR(doubled, 2.0 * plain, 1e-12);
+  EXPECT_LT(relativeError(g_double, 2.0 * g_plain), 1e-12);
+  smooth.run_weights << 3.0, 0.0, 0.0;  // the first run alone, weighted 3 (the loss is a mean over 3)
+  const double first = ac.lossAndGradient(nullptr, nullptr, coef, g_first, &smooth).total;
+  rcbc::rl::SmoothnessBatch<double> alone = smooth;
+  alone.run_weights.resize(0);
+  for (auto& step : alone.steps) step = Eigen::MatrixXd(step.leftCols(1));
+  const double first_alone = ac.lossAndGradient(nullptr, nullptr, coef, g_first_alone, &alone).total;
+  EXPECT_NEAR(first, first_alone, 1e-12);
+  EXPECT_LT(relativeError(g_first, g_first_alone), 1e-12);
+  smooth.run_weights.resize(2);
+  EXPECT_THROW(ac.lossAndGradient(nullptr, nullptr, coef, g_plain, &smooth), std::invalid_argument);
+}
 
 // A corrected blend started from a plain one acts as it at every alpha (the correction's output
 // layer starts at zero); with any correction it still acts as it at alpha 0 and 1, and the

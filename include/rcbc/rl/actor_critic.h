@@ -86,6 +86,8 @@ struct SmoothnessBatch {
   double coef = 0.0;
   // Weight of each output dimension's |D_i| (e.g. 1, 0, 0: TORCS's steering only); empty: 1 each.
   nn::Vector<Scalar> weights;
+  // Weight of each run (e.g. by the alpha of its input, rcbc.smoothness_scale_at_alpha_1); empty: 1 each.
+  nn::Vector<Scalar> run_weights;
   int size() const { return static_cast<int>(steps[0].cols()); }
 };
 

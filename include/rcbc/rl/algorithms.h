@@ -63,6 +63,7 @@ class RcbcAlgorithm : public Algorithm {
   void actorWeights(const int* pairs, int count, Eigen::RowVectorXf& weights) const override;
   const BcBatch<float>* bcBatch(Rng& rng) override;
   const SmoothnessBatch<float>* smoothnessBatch(Rng& rng) override;
+  void weighSmoothnessRuns(SmoothnessBatch<float>& runs) const override;
   double lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const override;
   std::vector<double> lambdaPerAlpha() const override { return multiplier_->valuePerAlpha(); }
   bool trainsAlphaConditioned() const override { return !config_.alpha_samples.empty(); }

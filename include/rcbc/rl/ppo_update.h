@@ -33,6 +33,9 @@ class UpdateTerms {
   // A further smoothness batch whose term is added to the gradient (drawn with the update's rng),
   // or null.
   virtual const SmoothnessBatch<float>* smoothnessBatch(Rng& /*rng*/) { return nullptr; }
+  // Sets the run weights of the minibatch's own smoothness runs (ppo.action_smoothness); default
+  // none.
+  virtual void weighSmoothnessRuns(SmoothnessBatch<float>& /*runs*/) const {}
 };
 
 struct UpdateSummary {  // means over the minibatches

@@ -110,6 +110,12 @@ struct RcbcConfig {
   // draw updates the nearest entry's lambda, against its own threshold alpha * r_max), so the
   // policy is trained on every alpha of the range, not only on the listed ones.
   bool alpha_uniform = false;
+  // With alpha_samples: both smoothness terms (ppo.action_smoothness on the rollout's runs,
+  // demo_smoothness on the demonstration's) are weighted 1 + alpha (s - 1) by each run's alpha,
+  // from their configured weight at alpha 0 to s times it at alpha 1. With the comfort end's
+  // smoothing at alpha 0 and s near the speed end's share of it, the trained middle then trades
+  // smoothness for speed the way the two ends do. 1: the same weight at every alpha.
+  double smoothness_scale_at_alpha_1 = 1.0;
 };
 
 struct GailConfig {

@@ -343,13 +343,21 @@ void ActorCritic<Scalar>::addSmoothnessTerm(const SmoothnessBatch<Scalar>& batch
     throw std::invalid_argument("SmoothnessBatch: " + std::to_string(batch.weights.size()) +
                                 " weights for an actor with " + std::to_string(d_smooth_.rows()) +
                                 " outputs");
-  // d_smooth_ becomes coef / P * w_i * sign(D_i), the loss coef / P * sum w_i |D_i|.
-  if (weighted) d_smooth_ = batch.weights.asDiagonal() * d_smooth_;
+  const bool run_weighted = batch.run_weights.size() > 0;
+  if (run_weighted && batch.run_weights.size() != pairs)
+    throw std::invalid_argument("SmoothnessBatch: " + std::to_string(batch.run_weights.size()) +
+                                " run weights for " + std::to_string(pairs) + " runs");
+  // d_smooth_ becomes coef / P * r_j * w_i * sign(D_ij), the loss coef / P * sum r_j w_i |D_ij|.
+  const auto weigh = [&] {
+    if (weighted) d_smooth_ = batch.weights.asDiagonal() * d_smooth_;
+    if (run_weighted) d_smooth_ = d_smooth_ * batch.run_weights.asDiagonal();
+  };
+  weigh();
   report.action_change = static_cast<double>(d_smooth_.cwiseAbs().sum()) / pairs;
   total += batch.coef * report.action_change;
   const auto step = static_cast<Scalar>(batch.coef / pairs);
   d_smooth_ = d_smooth_.unaryExpr([step](Scalar d) { return d > 0 ? step : (d < 0 ? -step : Scalar(0)); });
-  if (weighted) d_smooth_ = batch.weights.asDiagonal() * d_smooth_;
+  weigh();
   for (int k = 0; k <= batch.order; ++k) {
     d_out_ = static_cast<Scalar>(c[k]) * d_smooth_;
     actor_.backward(parameters_.data(), smooth_caches_[k], d_out_, grad.data());

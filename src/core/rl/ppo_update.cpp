@@ -81,6 +81,7 @@ UpdateSummary PpoUpdate::run(Policy& policy, const RolloutBuffer& buffer, Rng& r
       if (action_smoothness_ > 0.0) {
         gatherSmoothnessRuns(buffer, order_.data() + start, n, action_smoothness_order_, smoothness_);
         smoothness_.coef = action_smoothness_;
+        terms.weighSmoothnessRuns(smoothness_);
         smooth = &smoothness_;
       }
       const LossReport r = policy.lossAndGradient(&b, bc, coefficients, grad_, smooth);
@@ -119,6 +120,7 @@ void PpoUpdate::gatherSmoothnessRuns(const RolloutBuffer& buffer, const int* sta
   int m = 0;
   for (int k = 0; k < count; ++k) m += fits(starts[k]) ? 1 : 0;
   out.order = order;
+  out.run_weights.resize(0);
   for (int j = 0; j <= order; ++j) out.steps[j].resize(buffer.inputs.rows(), m);
   m = 0;
   for (int k = 0; k < count; ++k) {

@@ -36,6 +36,11 @@ RcbcAlgorithm::RcbcAlgorithm(const AlgorithmContext& context)
         throw std::invalid_argument("Trainer: alpha_samples must be finite and >= 0");
     }
   }
+  if (config_.smoothness_scale_at_alpha_1 != 1.0 && config_.alpha_samples.empty()) {
+    throw std::invalid_argument(
+        "Trainer: rcbc.smoothness_scale_at_alpha_1 weighs the smoothness terms by each run's alpha: it needs "
+        "rcbc.alpha_samples (set it to 1 to train without them)");
+  }
   estimator_ = makeConstraintEstimator(config_, old_policy_ != nullptr);
   multiplier_ = makeMultiplier(config_, context.policy, context.env, context.config.seed);
   if (config_.demo_smoothness > 0.0) {
@@ -164,8 +169,21 @@ const SmoothnessBatch<float>* RcbcAlgorithm::smoothnessBatch(Rng& rng) {
       const float alpha = static_cast<float>(drawAlpha(rng));
       for (int i = 0; i <= demo_runs_.order; ++i) demo_runs_.steps[i](alpha_row, k) = alpha;
     }
+    weighSmoothnessRuns(demo_runs_);
   }
   return &demo_runs_;
+}
+
+void RcbcAlgorithm::weighSmoothnessRuns(SmoothnessBatch<float>& runs) const {
+  if (config_.smoothness_scale_at_alpha_1 == 1.0 || config_.alpha_samples.empty()) {
+    runs.run_weights.resize(0);
+    return;
+  }
+  const int alpha_row = context_.policy.observationSize();
+  const auto scale = static_cast<float>(config_.smoothness_scale_at_alpha_1);
+  runs.run_weights.resize(runs.size());
+  for (int k = 0; k < runs.size(); ++k)
+    runs.run_weights[k] = 1.0f + runs.steps[0](alpha_row, k) * (scale - 1.0f);
 }
 
 double RcbcAlgorithm::lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const {

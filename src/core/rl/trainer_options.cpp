@@ -201,6 +201,8 @@ const std::map<std::string, Setter>& setters() {
     m["rcbc.multiplier_epochs"] = intField(RCBC_FIELD(int, rcbc.multiplier_epochs), 1, 1000);
     m["rcbc.alpha_uniform"] = boolField(RCBC_FIELD(bool, rcbc.alpha_uniform));
     m["rcbc.alpha_samples"] = realsField(RCBC_FIELD(std::vector<double>, rcbc.alpha_samples), 0, 10);
+    m["rcbc.smoothness_scale_at_alpha_1"] =
+        realField(RCBC_FIELD(double, rcbc.smoothness_scale_at_alpha_1), 0, kBig);
     m["rcbc.correction_checkpoint"] = [](TrainerConfig& c, const std::string& v) {
       c.rcbc.correction_checkpoint = v;
     };

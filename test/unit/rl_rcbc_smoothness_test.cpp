@@ -1,0 +1,90 @@
+// rcbc.smoothness_scale_at_alpha_1: RCBC weighs each smoothness run by the alpha of its input,
+// the rollout's runs and the demonstration's alike.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "rcbc/rl/algorithms.h"
+#include "rcbc/rl/demonstration_inputs.h"
+#include "rcbc/rl/trainer.h"
+#include "rl_test_envs.h"
+
+namespace {
+
+rcbc::rl::TrainerConfig scaledConfig(double scale) {
+  rcbc::rl::TrainerConfig cfg;
+  cfg.algorithm = "rcbc";
+  cfg.policy.alpha_conditioned = true;
+  cfg.ppo.action_smoothness = 1.0;
+  cfg.rcbc.demo_smoothness = 2.0;
+  cfg.rcbc.alpha_samples = {0.2, 0.8};
+  cfg.rcbc.smoothness_scale_at_alpha_1 = scale;
+  return cfg;
+}
+
+}  // namespace
+
+TEST(RcbcSmoothnessTest, EachRunIsWeighedByItsAlpha) {
+  rcbc::test::TargetReachEnv env;
+  const auto demos = rcbc::test::targetReachDemonstrations();
+  for (double scale : {0.3, 1.0}) {
+    rcbc::rl::TrainerConfig cfg = scaledConfig(scale);
+    rcbc::Rng rng(4);
+    rcbc::rl::Policy policy(env.observationSpace(), env.actionSpace(), cfg.policy, rng);
+    rcbc::rl::DemonstrationInputs inputs(&demos, env);
+    inputs.refresh(policy, 0.2);
+    const rcbc::rl::AlgorithmContext context{
+        cfg, policy, env, inputs, &rng, [](int, std::uint64_t, int) { return rcbc::rl::EvaluationResult{}; }};
+    rcbc::rl::RcbcAlgorithm rcbc(context);
+    const int alpha_row = policy.observationSize();
+
+    // The rollout's runs: the weight follows the alpha row, 1 at alpha 0 to `scale` at alpha 1.
+    rcbc::rl::SmoothnessBatch<float> runs;
+    runs.order = 2;
+    for (auto& step : runs.steps) {
+      step.setZero(policy.inputSize(), 3);
+      step.row(alpha_row) << 0.0f, 0.5f, 1.0f;
+    }
+    rcbc.weighSmoothnessRuns(runs);
+    if (scale == 1.0) {
+      EXPECT_EQ(runs.run_weights.size(), 0);
+    } else {
+      ASSERT_EQ(runs.run_weights.size(), 3);
+      EXPECT_FLOAT_EQ(runs.run_weights[0], 1.0f);
+      EXPECT_FLOAT_EQ(runs.run_weights[1], 0.65f);
+      EXPECT_FLOAT_EQ(runs.run_weights[2], 0.3f);
+    }
+
+    // The demonstration's runs get a drawn alpha each, and that alpha's weight.
+    const rcbc::rl::SmoothnessBatch<float>* demo = rcbc.smoothnessBatch(rng);
+    ASSERT_NE(demo, nullptr);
+    ASSERT_GT(demo->size(), 0);
+    if (scale == 1.0) {
+      EXPECT_EQ(demo->run_weights.size(), 0);
+      continue;
+    }
+    ASSERT_EQ(demo->run_weights.size(), demo->size());
+    std::set<float> seen;
+    for (int k = 0; k < demo->size(); ++k) {
+      const float alpha = demo->steps[0](alpha_row, k);
+      seen.insert(alpha);
+      EXPECT_FLOAT_EQ(demo->run_weights[k], 1.0f - 0.7f * alpha) << "run " << k;
+    }
+    EXPECT_EQ(seen.size(), 2u);  // both listed alphas were drawn
+  }
+}
+
+TEST(RcbcSmoothnessTest, AScaleNeedsAlphaSamples) {
+  rcbc::test::TargetReachEnv env;
+  const auto demos = rcbc::test::targetReachDemonstrations();
+  rcbc::rl::TrainerConfig cfg = scaledConfig(0.3);
+  cfg.rcbc.alpha_samples.clear();
+  try {
+    rcbc::rl::Trainer trainer(env, cfg, &demos);
+    FAIL() << "a smoothness scale without alpha_samples was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("rcbc.smoothness_scale_at_alpha_1"), std::string::npos) << e.what();
+  }
+  cfg.rcbc.smoothness_scale_at_alpha_1 = 1.0;  // the default trains as before
+  EXPECT_NO_THROW(rcbc::rl::Trainer(env, cfg, &demos));
+}
