@@ -9,8 +9,11 @@
 # 0.6. The correction (policy.alpha_blend_correction) is on the steering only: with the pedals
 # corrected too, the speed of neighbouring alphas came out in no order. The thresholds, multiplier
 # and estimate are the speed end's (R_hat = 128,500 + alpha 9,500); the smoothness terms are the
-# comfort end's, on the steering alone. Measured over seeds 1-3, with what else was tried:
-# docs/reproduction.md, "Training the middle".
+# comfort end's, on the steering alone, weighed 1 - 0.7 alpha by each run's alpha
+# (rcbc.smoothness_scale_at_alpha_1 0.3: the speed end's 3 is 0.3 of the comfort end's 10), so the
+# middle gives up smoothness for speed as the two ends do. With one weight at every alpha, one seed
+# of three met R_hat at every alpha in 3 of its 30 evaluations; with this one, 10, 24 and 28 did.
+# Measured over seeds 1-3, with what else was tried: docs/reproduction.md, "Training the middle".
 iterations: 300
 alpha_max: 1.0
 trainer:
@@ -18,4 +21,4 @@ trainer:
   ppo: {action_smoothness: 10.0, action_smoothness_order: 2, smoothness_weights: [1.0, 0.0, 0.0]}
   rcbc: {alpha: 1.0, r_base: 128500, r_max: 138000, estimate: deterministic_return, estimate_every: 5,
          lagrange: {initial: 20.0, learning_rate: 5}, demo_smoothness: 30.0,
-         alpha_samples: [0.2, 0.4, 0.6, 0.8]}
+         alpha_samples: [0.2, 0.4, 0.6, 0.8], smoothness_scale_at_alpha_1: 0.3}
