@@ -12,7 +12,7 @@
 # comfort end's, on the steering alone, weighed 1 - 0.7 alpha by each run's alpha
 # (rcbc.smoothness_scale_at_alpha_1 0.3: the speed end's 3 is 0.3 of the comfort end's 10), so the
 # middle gives up smoothness for speed as the two ends do. With one weight at every alpha, one seed
-# of three met R_hat at every alpha in 3 of its 30 evaluations; with this one, 10, 24 and 28 did.
+# of three met R_hat at every alpha in 3 of its 30 evaluations; with this one, 10, 28 and 24 did.
 # Measured over seeds 1-3, with what else was tried: docs/reproduction.md, "Training the middle".
 iterations: 300
 alpha_max: 1.0
