@@ -107,7 +107,7 @@ struct RcbcConfig {
   std::vector<double> alpha_samples;
   // With alpha_samples: false draws each episode's (and BC pair's) alpha from the list; true draws
   // it uniformly from [min, max] of the list, the list entries being the multiplier bins (each
-  // draw updates the nearest entry's lambda, against its own threshold alpha * r_max), so the
+  // draw updates the nearest entry's lambda, against that entry's own threshold R_hat), so the
   // policy is trained on every alpha of the range, not only on the listed ones.
   bool alpha_uniform = false;
   // With alpha_samples: both smoothness terms (ppo.action_smoothness on the rollout's runs,
