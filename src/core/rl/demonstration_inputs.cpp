@@ -70,6 +70,7 @@ void DemonstrationInputs::sampleRuns(int count, int order, Rng& rng, SmoothnessB
                                 std::to_string(order) + " pairs");
   }
   const std::vector<int>& starts = run_starts_[order - 1];
+  batch.run_weights.resize(0);  // freshly drawn runs are unweighted
   for (int i = 0; i <= order; ++i) batch.steps[i].resize(inputs_.rows(), count);
   for (int k = 0; k < count; ++k) {
     const int j = starts[uniformIndex(rng, static_cast<int>(starts.size()))];

@@ -120,7 +120,7 @@ void PpoUpdate::gatherSmoothnessRuns(const RolloutBuffer& buffer, const int* sta
   int m = 0;
   for (int k = 0; k < count; ++k) m += fits(starts[k]) ? 1 : 0;
   out.order = order;
-  out.run_weights.resize(0);
+  out.run_weights.resize(0);  // freshly gathered runs are unweighted
   for (int j = 0; j <= order; ++j) out.steps[j].resize(buffer.inputs.rows(), m);
   m = 0;
   for (int k = 0; k < count; ++k) {

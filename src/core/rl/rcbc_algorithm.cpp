@@ -175,10 +175,9 @@ const SmoothnessBatch<float>* RcbcAlgorithm::smoothnessBatch(Rng& rng) {
 }
 
 void RcbcAlgorithm::weighSmoothnessRuns(SmoothnessBatch<float>& runs) const {
-  if (config_.smoothness_scale_at_alpha_1 == 1.0 || config_.alpha_samples.empty()) {
-    runs.run_weights.resize(0);
-    return;
-  }
+  // A scale other than 1 implies alpha_samples (the constructor refuses it otherwise); the runs
+  // come unweighted from their gathering.
+  if (config_.smoothness_scale_at_alpha_1 == 1.0) return;
   const int alpha_row = context_.policy.observationSize();
   const auto scale = static_cast<float>(config_.smoothness_scale_at_alpha_1);
   runs.run_weights.resize(runs.size());
