@@ -74,6 +74,31 @@ TEST(RcbcSmoothnessTest, EachRunIsWeighedByItsAlpha) {
   }
 }
 
+TEST(RcbcSmoothnessTest, AGeometricScaleKeepsEachAlphaStepsRatio) {
+  rcbc::test::TargetReachEnv env;
+  const auto demos = rcbc::test::targetReachDemonstrations();
+  rcbc::rl::TrainerConfig cfg = scaledConfig(0.04);
+  cfg.rcbc.smoothness_scale_geometric = true;
+  rcbc::Rng rng(4);
+  rcbc::rl::Policy policy(env.observationSpace(), env.actionSpace(), cfg.policy, rng);
+  rcbc::rl::DemonstrationInputs inputs(&demos, env);
+  inputs.refresh(policy, 0.2);
+  const rcbc::rl::AlgorithmContext context{
+      cfg, policy, env, inputs, &rng, [](int, std::uint64_t, int) { return rcbc::rl::EvaluationResult{}; }};
+  rcbc::rl::RcbcAlgorithm rcbc(context);
+  rcbc::rl::SmoothnessBatch<float> runs;
+  runs.order = 2;
+  for (auto& step : runs.steps) {
+    step.setZero(policy.inputSize(), 3);
+    step.row(policy.observationSize()) << 0.0f, 0.5f, 1.0f;
+  }
+  rcbc.weighSmoothnessRuns(runs);
+  ASSERT_EQ(runs.run_weights.size(), 3);
+  EXPECT_FLOAT_EQ(runs.run_weights[0], 1.0f);
+  EXPECT_FLOAT_EQ(runs.run_weights[1], 0.2f);  // 0.04^0.5, where the linear weight is 0.52
+  EXPECT_FLOAT_EQ(runs.run_weights[2], 0.04f);
+}
+
 TEST(RcbcSmoothnessTest, AScaleNeedsAlphaSamples) {
   rcbc::test::TargetReachEnv env;
   const auto demos = rcbc::test::targetReachDemonstrations();

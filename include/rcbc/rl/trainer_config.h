@@ -116,6 +116,9 @@ struct RcbcConfig {
   // smoothing at alpha 0 and s near the speed end's share of it, the trained middle then trades
   // smoothness for speed the way the two ends do. 1: the same weight at every alpha.
   double smoothness_scale_at_alpha_1 = 1.0;
+  // true: weigh them s^alpha instead (the same ends, each alpha step the same ratio), for a
+  // smoothness spread over a wide range of weights.
+  bool smoothness_scale_geometric = false;
 };
 
 struct GailConfig {

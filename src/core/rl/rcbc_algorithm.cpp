@@ -181,8 +181,11 @@ void RcbcAlgorithm::weighSmoothnessRuns(SmoothnessBatch<float>& runs) const {
   const int alpha_row = context_.policy.observationSize();
   const auto scale = static_cast<float>(config_.smoothness_scale_at_alpha_1);
   runs.run_weights.resize(runs.size());
-  for (int k = 0; k < runs.size(); ++k)
-    runs.run_weights[k] = 1.0f + runs.steps[0](alpha_row, k) * (scale - 1.0f);
+  for (int k = 0; k < runs.size(); ++k) {
+    const float alpha = runs.steps[0](alpha_row, k);
+    runs.run_weights[k] =
+        config_.smoothness_scale_geometric ? std::pow(scale, alpha) : 1.0f + alpha * (scale - 1.0f);
+  }
 }
 
 double RcbcAlgorithm::lambdaAt(const Eigen::VectorXd& observation, int discrete_state) const {

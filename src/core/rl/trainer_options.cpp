@@ -203,6 +203,7 @@ const std::map<std::string, Setter>& setters() {
     m["rcbc.alpha_samples"] = realsField(RCBC_FIELD(std::vector<double>, rcbc.alpha_samples), 0, 10);
     m["rcbc.smoothness_scale_at_alpha_1"] =
         realField(RCBC_FIELD(double, rcbc.smoothness_scale_at_alpha_1), 0, kBig);
+    m["rcbc.smoothness_scale_geometric"] = boolField(RCBC_FIELD(bool, rcbc.smoothness_scale_geometric));
     m["rcbc.correction_checkpoint"] = [](TrainerConfig& c, const std::string& v) {
       c.rcbc.correction_checkpoint = v;
     };
