@@ -1,7 +1,8 @@
-// rcbc.smoothness_scale_at_alpha_1: RCBC weighs each smoothness run by the alpha of its input,
-// the rollout's runs and the demonstration's alike.
+// rcbc.smoothness_scale_at_alpha_1 (and _geometric): RCBC weighs each smoothness run by the alpha of its
+// input, the rollout's runs and the demonstration's alike.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <set>
 
 #include "rcbc/rl/algorithms.h"
@@ -22,30 +23,51 @@ rcbc::rl::TrainerConfig scaledConfig(double scale) {
   return cfg;
 }
 
-}  // namespace
+rcbc::rl::EvaluationResult noEvaluation(int, std::uint64_t, int) { return {}; }
 
-TEST(RcbcSmoothnessTest, EachRunIsWeighedByItsAlpha) {
-  rcbc::test::TargetReachEnv env;
-  const auto demos = rcbc::test::targetReachDemonstrations();
-  for (double scale : {0.3, 1.0}) {
-    rcbc::rl::TrainerConfig cfg = scaledConfig(scale);
-    rcbc::Rng rng(4);
-    rcbc::rl::Policy policy(env.observationSpace(), env.actionSpace(), cfg.policy, rng);
-    rcbc::rl::DemonstrationInputs inputs(&demos, env);
+// RCBC on the target-reach task under `config`, with everything it refers to.
+struct WeighingRcbc {
+  explicit WeighingRcbc(const rcbc::rl::TrainerConfig& config)
+      : cfg(config),
+        rng(4),
+        policy(env.observationSpace(), env.actionSpace(), cfg.policy, rng),
+        inputs(&demos, env),
+        context{cfg, policy, env, inputs, &rng, noEvaluation} {
     inputs.refresh(policy, 0.2);
-    const rcbc::rl::AlgorithmContext context{
-        cfg, policy, env, inputs, &rng, [](int, std::uint64_t, int) { return rcbc::rl::EvaluationResult{}; }};
-    rcbc::rl::RcbcAlgorithm rcbc(context);
-    const int alpha_row = policy.observationSize();
+    algorithm = std::make_unique<rcbc::rl::RcbcAlgorithm>(context);
+  }
 
-    // The rollout's runs: the weight follows the alpha row, 1 at alpha 0 to `scale` at alpha 1.
+  // Three rollout runs of order 2 whose inputs have alpha 0, 0.5 and 1, weighed by RCBC.
+  rcbc::rl::SmoothnessBatch<float> weighedRunsAtAlpha0HalfAnd1() {
     rcbc::rl::SmoothnessBatch<float> runs;
     runs.order = 2;
     for (auto& step : runs.steps) {
       step.setZero(policy.inputSize(), 3);
-      step.row(alpha_row) << 0.0f, 0.5f, 1.0f;
+      step.row(policy.observationSize()) << 0.0f, 0.5f, 1.0f;
     }
-    rcbc.weighSmoothnessRuns(runs);
+    algorithm->weighSmoothnessRuns(runs);
+    return runs;
+  }
+
+  rcbc::test::TargetReachEnv env;
+  rcbc::data::DemonstrationDataset demos = rcbc::test::targetReachDemonstrations();
+  rcbc::rl::TrainerConfig cfg;
+  rcbc::Rng rng;
+  rcbc::rl::Policy policy;
+  rcbc::rl::DemonstrationInputs inputs;
+  rcbc::rl::AlgorithmContext context;
+  std::unique_ptr<rcbc::rl::RcbcAlgorithm> algorithm;
+};
+
+}  // namespace
+
+TEST(RcbcSmoothnessTest, EachRunIsWeighedByItsAlpha) {
+  for (double scale : {0.3, 1.0}) {
+    WeighingRcbc fixture(scaledConfig(scale));
+    const int alpha_row = fixture.policy.observationSize();
+
+    // The rollout's runs: the weight follows the alpha row, 1 at alpha 0 to `scale` at alpha 1.
+    const rcbc::rl::SmoothnessBatch<float> runs = fixture.weighedRunsAtAlpha0HalfAnd1();
     if (scale == 1.0) {
       EXPECT_EQ(runs.run_weights.size(), 0);
     } else {
@@ -56,7 +78,7 @@ TEST(RcbcSmoothnessTest, EachRunIsWeighedByItsAlpha) {
     }
 
     // The demonstration's runs get a drawn alpha each, and that alpha's weight.
-    const rcbc::rl::SmoothnessBatch<float>* demo = rcbc.smoothnessBatch(rng);
+    const rcbc::rl::SmoothnessBatch<float>* demo = fixture.algorithm->smoothnessBatch(fixture.rng);
     ASSERT_NE(demo, nullptr);
     ASSERT_GT(demo->size(), 0);
     if (scale == 1.0) {
@@ -75,24 +97,10 @@ TEST(RcbcSmoothnessTest, EachRunIsWeighedByItsAlpha) {
 }
 
 TEST(RcbcSmoothnessTest, AGeometricScaleKeepsEachAlphaStepsRatio) {
-  rcbc::test::TargetReachEnv env;
-  const auto demos = rcbc::test::targetReachDemonstrations();
   rcbc::rl::TrainerConfig cfg = scaledConfig(0.04);
   cfg.rcbc.smoothness_scale_geometric = true;
-  rcbc::Rng rng(4);
-  rcbc::rl::Policy policy(env.observationSpace(), env.actionSpace(), cfg.policy, rng);
-  rcbc::rl::DemonstrationInputs inputs(&demos, env);
-  inputs.refresh(policy, 0.2);
-  const rcbc::rl::AlgorithmContext context{
-      cfg, policy, env, inputs, &rng, [](int, std::uint64_t, int) { return rcbc::rl::EvaluationResult{}; }};
-  rcbc::rl::RcbcAlgorithm rcbc(context);
-  rcbc::rl::SmoothnessBatch<float> runs;
-  runs.order = 2;
-  for (auto& step : runs.steps) {
-    step.setZero(policy.inputSize(), 3);
-    step.row(policy.observationSize()) << 0.0f, 0.5f, 1.0f;
-  }
-  rcbc.weighSmoothnessRuns(runs);
+  WeighingRcbc fixture(cfg);
+  const rcbc::rl::SmoothnessBatch<float> runs = fixture.weighedRunsAtAlpha0HalfAnd1();
   ASSERT_EQ(runs.run_weights.size(), 3);
   EXPECT_FLOAT_EQ(runs.run_weights[0], 1.0f);
   EXPECT_FLOAT_EQ(runs.run_weights[1], 0.2f);  // 0.04^0.5, where the linear weight is 0.52
