@@ -6,11 +6,16 @@
 #include <ros/ros.h>
 
 #include <rcbc/PolicyBroadcast.h>
+#include <rcbc/RolloutBatch.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "node_process.h"
 #include "rostest_main.h"
@@ -35,17 +40,40 @@ TEST(RemoteWorkersStale, StalledWorkersLateSliceIsRefusedAndItJoinsAgain) {
       },
       90))
       << worker.output();
-  const rcbc::TrainingStatus before = last();
-  // Stopped 0.05 s after a broadcast asked it for a slice: it is collecting (a slice takes 0.3 s
-  // or more), so it has a slice of that version to send when it continues.
+  // How long the worker takes from a broadcast that asks it for a slice to the slice's first
+  // batch, as this test sees both: the stop below lands halfway through, so it stops the worker
+  // while it collects on a fast machine (a slice in ~0.1 s) and on a slow one alike.
+  std::mutex m;
+  std::map<std::uint64_t, ros::WallTime> asked_at;
+  std::vector<double> slice_s;
   std::atomic<bool> asked{false};
   ros::Subscriber policy = nh.subscribe<rcbc::PolicyBroadcast>(
-      "/trainer/policy", 10,
-      [&](const rcbc::PolicyBroadcast::ConstPtr& b) { asked = asked || !b->workers.empty(); });
-  ros::WallDuration(1.0).sleep();  // connected, and the latched broadcast of the running iteration is in
+      "/trainer/policy", 10, [&](const rcbc::PolicyBroadcast::ConstPtr& b) {
+        if (b->workers.empty()) return;
+        std::lock_guard<std::mutex> lock(m);
+        asked_at.emplace(b->version, ros::WallTime::now());
+        asked = true;
+      });
+  ros::Subscriber batches =
+      nh.subscribe<rcbc::RolloutBatch>("/trainer/rollout", 1000, [&](const rcbc::RolloutBatch::ConstPtr& b) {
+        if (b->begin != b->slice_begin) return;  // its first batch: sent once the slice is collected
+        std::lock_guard<std::mutex> lock(m);
+        const auto it = asked_at.find(b->version);
+        if (it != asked_at.end()) slice_s.push_back((ros::WallTime::now() - it->second).toSec());
+      });
+  ASSERT_TRUE(waitLocked(m, 60, [&] { return slice_s.size() >= 5; }));
+  double half_slice_s = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    std::nth_element(slice_s.begin(), slice_s.begin() + slice_s.size() / 2, slice_s.end());
+    half_slice_s = 0.5 * slice_s[slice_s.size() / 2];
+  }
+  ROS_INFO("a slice takes the worker %.0f ms; stopping it %.0f ms after a broadcast asks for one",
+           2e3 * half_slice_s, 1e3 * half_slice_s);
+  const rcbc::TrainingStatus before = last();
   asked = false;
-  ASSERT_TRUE(waitUntil([&] { return asked.load(); }, 30));
-  ros::WallDuration(0.05).sleep();
+  ASSERT_TRUE(waitUntil([&] { return asked.load(); }, 30, 0.001));
+  ros::WallDuration(half_slice_s).sleep();
   worker.signalGroup(SIGSTOP);
   ASSERT_TRUE(statuses.waitFor(
       [&](const auto& s) { return s.back().workers_dropped == before.workers_dropped + 1; }, 30));
@@ -59,7 +87,8 @@ TEST(RemoteWorkersStale, StalledWorkersLateSliceIsRefusedAndItJoinsAgain) {
                s.back().remote_workers_joined == 1;
       },
       30))
-      << "stale " << last().stale_batches << ", joins " << last().worker_joins << "\n"
+      << "stale " << last().stale_batches << ", joins " << last().worker_joins << ", stopped " << half_slice_s
+      << " s after the broadcast\n"
       << worker.output();
   // Used again: three more iterations and nothing more collected in its place.
   const rcbc::TrainingStatus rejoined = last();
