@@ -16,6 +16,10 @@
 # Measured over seeds 1-3, with what else was tried: docs/reproduction.md, "Training the middle".
 iterations: 300
 alpha_max: 1.0
+# The evaluation that picks the checkpoint covers the two ends too: among the checkpoints that
+# meet R_hat at every alpha, the latest whose first-lap steering Sm does not fall by more than
+# 10 % from one alpha to the next drives (include/rcbc/rl/checkpoint_selection.h).
+eval_alphas: [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]
 trainer:
   policy: {alpha_conditioned: true, alpha_blend: true, alpha_blend_correction: [1.0, 0.0, 0.0]}
   ppo: {action_smoothness: 10.0, action_smoothness_order: 2, smoothness_weights: [1.0, 0.0, 0.0]}

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "rcbc/metrics/smoothness.h"
 #include "rcbc/nn/checkpoint.h"
 #include "rcbc/rl/checkpoint_selection.h"
 #include "rcbc/rl/trainer.h"
@@ -65,6 +66,53 @@ TEST(CheckpointSelection, ReturnsCountUpToTheThresholdAndTiesGoToTheLaterRound) 
   EXPECT_TRUE(rule.offer(round(40, 3.0)));  // a tie: the later round, more training
   EXPECT_EQ(rule.bestIteration(), 40);
   EXPECT_DOUBLE_EQ(rule.bestScore(), 3.0);
+}
+
+TEST(CheckpointSelection, AmongEqualScoresARoundWhoseSteeringKeepsTheOrderAcrossAlphaGoesFirst) {
+  using rcbc::rl::smoothnessKeepsOrder;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(smoothnessKeepsOrder({0.0, 0.5, 1.0}, {0.020, 0.019, 0.030}, 0.1));   // -5 %
+  EXPECT_FALSE(smoothnessKeepsOrder({0.0, 0.5, 1.0}, {0.020, 0.017, 0.030}, 0.1));  // -15 %
+  EXPECT_TRUE(smoothnessKeepsOrder({1.0, 0.0, 0.5}, {0.030, 0.020, 0.019}, 0.1));   // taken by alpha
+  EXPECT_FALSE(smoothnessKeepsOrder({0.0, 0.5, 1.0}, {0.020, kNaN, 0.017}, 0.1));   // NaN left out
+  EXPECT_TRUE(smoothnessKeepsOrder({0.3}, {0.05}, 0.1));
+  EXPECT_THROW(smoothnessKeepsOrder({0.0, 1.0}, {0.02}, 0.1), std::invalid_argument);
+
+  rcbc::rl::BestCheckpointRule rule(0.1);
+  auto round = [](int iteration, double score, double sm_at_1) {
+    rcbc::rl::EvaluationRound r;
+    r.iteration = iteration;
+    r.score = score;
+    r.alphas = {0.0, 1.0};
+    r.smoothness = {0.02, sm_at_1};
+    return r;
+  };
+  EXPECT_TRUE(rule.offer(round(10, 3.0, 0.03)));
+  EXPECT_FALSE(rule.offer(round(20, 3.0, 0.01)));  // the same score, Sm falls by half
+  EXPECT_FALSE(rule.offer(round(30, 2.0, 0.03)));  // a lower score, whatever its Sm
+  EXPECT_TRUE(rule.offer(round(40, 4.0, 0.01)));   // the threshold first: a higher score wins
+  EXPECT_TRUE(rule.offer(round(50, 4.0, 0.03)));
+  EXPECT_FALSE(rule.offer(round(60, 4.0, 0.01)));
+  EXPECT_TRUE(rule.offer(round(70, 4.0, 0.025)));  // a tie that keeps the order: the later round
+  EXPECT_EQ(rule.bestIteration(), 70);
+}
+
+TEST(CheckpointSelection, LapSteeringSmoothnessIsTheFirstLapsAsTheDrivingReportMeasuresIt) {
+  rcbc::rl::EvaluationResult r;
+  r.metric_names = {"speed", "steering", "laps_completed"};
+  std::vector<double> speed(200, 30.0), steering(200), laps(200, 0.0);
+  for (int t = 0; t < 200; ++t) steering[t] = 0.1 * std::sin(0.2 * t) + (t >= 120 ? 0.3 * (t % 2) : 0.0);
+  r.metric_traces = {{speed, steering, laps}};
+  // No lap: the whole episode.
+  EXPECT_DOUBLE_EQ(rcbc::rl::lapSteeringSmoothness(r), rcbc::metrics::windowedCapsSmoothness(steering, 50.0));
+  // The lap completes at step 100 (index 99): that step is the lap's last, the jitter after it is not.
+  for (int t = 99; t < 200; ++t) r.metric_traces[0][2][t] = 1.0;
+  const std::vector<double> lap(steering.begin(), steering.begin() + 100);
+  EXPECT_DOUBLE_EQ(rcbc::rl::lapSteeringSmoothness(r), rcbc::metrics::windowedCapsSmoothness(lap, 50.0));
+  EXPECT_LT(rcbc::rl::lapSteeringSmoothness(r), rcbc::metrics::windowedCapsSmoothness(steering, 50.0));
+  // An env without steering (Grid-World, MuJoCo): not measured.
+  r.metric_names = {"speed", "angle", "laps_completed"};
+  EXPECT_TRUE(std::isnan(rcbc::rl::lapSteeringSmoothness(r)));
 }
 
 TEST(CheckpointSelection, OnlyAMethodWithARewardThresholdCapsItsReturn) {

@@ -213,6 +213,13 @@ TEST(TrainerTest, EvaluationReportsPathsAndMetrics) {
   EXPECT_LE(r.lengths[0], 5);
   ASSERT_EQ(r.metric_names, std::vector<std::string>{"cell"});
   EXPECT_EQ(r.metric_means[0].size(), 1u);
+  // Each step's metrics, whose mean is the episode's
+  ASSERT_EQ(r.metric_traces.size(), 2u);
+  ASSERT_EQ(r.metric_traces[0].size(), 1u);
+  ASSERT_EQ(static_cast<int>(r.metric_traces[0][0].size()), r.lengths[0]);
+  double sum = 0.0;
+  for (double v : r.metric_traces[0][0]) sum += v;
+  EXPECT_DOUBLE_EQ(sum / r.lengths[0], r.metric_means[0][0]);
   // The in-progress training episode is abandoned; training continues normally.
   const auto s = t.iterate();
   EXPECT_EQ(s.env_steps, 256);

@@ -14,7 +14,8 @@ struct EvaluationResult {
   std::vector<double> returns;  // env reward, undiscounted
   std::vector<int> lengths;
   std::vector<std::string> metric_names;
-  std::vector<std::vector<double>> metric_means;  // [episode][metric], mean over steps
+  std::vector<std::vector<double>> metric_means;                // [episode][metric], mean over steps
+  std::vector<std::vector<std::vector<double>>> metric_traces;  // [episode][metric][step]
   std::vector<std::vector<int>> paths;  // [episode] discrete_state after reset, then after each step
   int divergences = 0;
   double meanReturn() const;

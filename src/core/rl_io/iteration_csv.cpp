@@ -1,5 +1,6 @@
 #include "rcbc/rl_io/iteration_csv.h"
 
+#include <cmath>
 #include <functional>
 #include <utility>
 
@@ -55,7 +56,9 @@ std::string iterationCsvRow(const Stats& stats) {
   return line;
 }
 
-std::string evaluationCsvHeader() { return "iteration,env_steps,alpha,threshold,return,length,score,best"; }
+std::string evaluationCsvHeader() {
+  return "iteration,env_steps,alpha,threshold,return,length,score,best,lap_steering_sm";
+}
 
 std::string evaluationCsvRows(const rcbc::rl::EvaluationRound& round, long long env_steps, bool best) {
   std::string rows;
@@ -63,7 +66,8 @@ std::string evaluationCsvRows(const rcbc::rl::EvaluationRound& round, long long 
     rows += std::to_string(round.iteration) + "," + std::to_string(env_steps) + "," +
             csvNumber(round.alphas[k]) + "," + csvNumber(round.thresholds[k]) + "," +
             csvNumber(round.returns[k]) + "," + csvNumber(round.results[k].meanLength()) + "," +
-            csvNumber(round.score) + "," + (best ? "1" : "0") + "\n";
+            csvNumber(round.score) + "," + (best ? "1" : "0") + "," +
+            csvNumber(k < round.smoothness.size() ? round.smoothness[k] : std::nan("")) + "\n";
   }
   return rows;
 }
