@@ -206,20 +206,21 @@ TEST(TrainerTest, EvaluationReportsPathsAndMetrics) {
   CorridorEnv env;
   TrainerConfig cfg = corridorConfig("ppo", 1);
   Trainer t(env, cfg);
-  const auto r = t.evaluate(env, 2, 3, 5);
+  const auto r = t.evaluate(env, 2, 3, 5, true);
   ASSERT_EQ(r.paths.size(), 2u);
   EXPECT_EQ(r.paths[0].front(), 2);  // the reset state comes first
   EXPECT_EQ(static_cast<int>(r.paths[0].size()), r.lengths[0] + 1);
   EXPECT_LE(r.lengths[0], 5);
   ASSERT_EQ(r.metric_names, std::vector<std::string>{"cell"});
   EXPECT_EQ(r.metric_means[0].size(), 1u);
-  // Each step's metrics, whose mean is the episode's
+  // Each step's metrics when asked for, whose mean is the episode's
   ASSERT_EQ(r.metric_traces.size(), 2u);
   ASSERT_EQ(r.metric_traces[0].size(), 1u);
   ASSERT_EQ(static_cast<int>(r.metric_traces[0][0].size()), r.lengths[0]);
   double sum = 0.0;
   for (double v : r.metric_traces[0][0]) sum += v;
   EXPECT_DOUBLE_EQ(sum / r.lengths[0], r.metric_means[0][0]);
+  EXPECT_TRUE(t.evaluate(env, 1, 3, 5).metric_traces.empty());  // only when asked for
   // The in-progress training episode is abandoned; training continues normally.
   const auto s = t.iterate();
   EXPECT_EQ(s.env_steps, 256);

@@ -49,7 +49,8 @@ class Trainer {
 
   // Deterministic evaluation with the current policy. If env is the training env, the
   // in-progress training episode is abandoned (the next iterate() starts a new one).
-  EvaluationResult evaluate(envs::Env& env, int episodes, std::uint64_t seed, int max_steps = 0);
+  EvaluationResult evaluate(envs::Env& env, int episodes, std::uint64_t seed, int max_steps = 0,
+                            bool record_traces = false);
 
   // Effective from the next update (trainer_node's set_alpha calls this between iterations).
   void setAlpha(double alpha);

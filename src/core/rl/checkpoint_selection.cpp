@@ -24,8 +24,9 @@ EvaluationRound evaluateTrainer(Trainer& trainer, const std::vector<double>& alp
   EvaluationRound round;
   round.iteration = trainer.iteration();
   round.alphas = alphas;
-  round.results = evaluateAtAlphas(
-      trainer.policy(), alphas, [&] { return trainer.evaluate(trainer.env(), episodes, seed, max_steps); });
+  round.results = evaluateAtAlphas(trainer.policy(), alphas, [&] {
+    return trainer.evaluate(trainer.env(), episodes, seed, max_steps, true);
+  });
   for (std::size_t k = 0; k < alphas.size(); ++k) {
     round.returns.push_back(round.results[k].meanReturn());
     round.thresholds.push_back(trainer.evaluationThreshold(alphas[k]));

@@ -31,7 +31,7 @@ std::vector<EvaluationResult> evaluateAtAlphas(Policy& policy, const std::vector
 }
 
 EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episodes, std::uint64_t seed,
-                                int max_steps) {
+                                int max_steps, bool record_traces) {
   EvaluationResult result;
   result.metric_names = env.metricNames();
   const std::size_t n_metrics = result.metric_names.size();
@@ -44,7 +44,7 @@ EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episod
     env.reset(rng, step);
     std::vector<int> path{step.discrete_state};
     std::vector<double> metric_sum(n_metrics, 0.0);
-    std::vector<std::vector<double>> traces(n_metrics);
+    std::vector<std::vector<double>> traces(record_traces ? n_metrics : 0);
     double ret = 0.0;
     int length = 0;
     while (true) {
@@ -57,7 +57,7 @@ EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episod
       path.push_back(step.discrete_state);
       for (std::size_t k = 0; k < n_metrics && k < step.metrics.size(); ++k) {
         metric_sum[k] += step.metrics[k];
-        traces[k].push_back(step.metrics[k]);
+        if (record_traces) traces[k].push_back(step.metrics[k]);
       }
       if (step.diverged) ++result.divergences;
       if (step.done() || (max_steps > 0 && length >= max_steps)) break;
@@ -66,7 +66,7 @@ EvaluationResult evaluatePolicy(const Policy& policy, envs::Env& env, int episod
     result.returns.push_back(ret);
     result.lengths.push_back(length);
     result.metric_means.push_back(std::move(metric_sum));
-    result.metric_traces.push_back(std::move(traces));
+    if (record_traces) result.metric_traces.push_back(std::move(traces));
     result.paths.push_back(std::move(path));
   }
   return result;

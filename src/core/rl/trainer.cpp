@@ -135,9 +135,10 @@ double Trainer::lambdaAt(const Eigen::VectorXd& observation, int discrete_state)
 }
 std::vector<double> Trainer::lambdaPerAlpha() const { return algorithm_->lambdaPerAlpha(); }
 
-EvaluationResult Trainer::evaluate(envs::Env& env, int episodes, std::uint64_t seed, int max_steps) {
+EvaluationResult Trainer::evaluate(envs::Env& env, int episodes, std::uint64_t seed, int max_steps,
+                                   bool record_traces) {
   collector_->abandonEpisodes(&env);
-  return evaluatePolicy(policy_, env, episodes, seed, max_steps);
+  return evaluatePolicy(policy_, env, episodes, seed, max_steps, record_traces);
 }
 
 // collect -> algorithm (estimate episodes, reward relabelling) -> advantages -> algorithm
